@@ -67,6 +67,8 @@ use crate::multifrontal::GridLayout;
 use crate::sparse::{LuKernel, SparseLu};
 use crate::FilmError;
 
+mod sensitivity;
+
 /// How the film treats sub-cavitation pressures.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Cavitation {
@@ -353,6 +355,8 @@ pub struct FilmSolver {
     p_boundary: f64,
     p_cav: f64,
     counters: SolverCounters,
+    /// Buffers of the gap sensitivity (built on first use).
+    sensitivity: Option<Box<sensitivity::Workspace>>,
 }
 
 impl FilmSolver {
@@ -482,6 +486,7 @@ impl FilmSolver {
             p_cav: 0.0,
             counters: SolverCounters::default(),
             coarse: None,
+            sensitivity: None,
             lu,
             grid,
         })
@@ -1311,7 +1316,8 @@ impl FilmSolver {
             let ny = if g.ny == 1 { 1 } else { g.ny / 2 + 1 };
             let (min_x, min_y) = (if g.periodic_x { 4 } else { 3 }, if g.periodic_y { 4 } else { 3 });
             let ny = if ny == 1 { 1 } else { ny.max(min_y) };
-            let Ok(cg) = Grid::with_periodicity(nx.max(min_x), ny, g.length, g.width, g.periodic_x, g.periodic_y) else {
+            let Ok(cg) = Grid::with_periodicity(nx.max(min_x), ny, g.length, g.width, g.periodic_x, g.periodic_y)
+            else {
                 return Ok(None);
             };
             let solver = FilmSolver::new(cg, self.options)?;
