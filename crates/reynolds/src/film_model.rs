@@ -157,7 +157,23 @@ pub struct Tabulated {
     u_min: f64,
     du: f64,
     values: Vec<[f64; 8]>,
-    logs: Vec<[f64; 8]>,
+    /// Per interval, `ln(b / a)` of each coefficient (NaN where one of them
+    /// is not positive: linear interpolation there).
+    log_steps: Vec<[f64; 8]>,
+}
+
+/// `e^x`, by its Taylor polynomial of degree 6 for `|x| <= 1/16` (relative
+/// error below `x^7 / 7! < 1e-12`) and by `exp` beyond. The geometric
+/// interpolation of [`Tabulated`] needs `e^x` of the fraction of one
+/// table interval's log-step, which on the shipped tables is a few percent;
+/// eight library `exp` calls per lookup were a tenth of a cycle's time.
+#[inline]
+fn exp_near_zero(x: f64) -> f64 {
+    if x.abs() <= 0.0625 {
+        1.0 + x * (1.0 + x * (0.5 + x * (1.0 / 6.0 + x * (1.0 / 24.0 + x * (1.0 / 120.0 + x * (1.0 / 720.0))))))
+    } else {
+        x.exp()
+    }
 }
 
 impl Tabulated {
@@ -169,8 +185,14 @@ impl Tabulated {
         let du = (u_max - u_min) / (points - 1) as f64;
         let values: Vec<[f64; 8]> =
             (0..points).map(|k| model.local(centre + h_ref * (u_min + k as f64 * du).sinh()).to_array()).collect();
-        let logs = values.iter().map(|v| v.map(|x| if x > 0.0 { x.ln() } else { f64::NAN })).collect();
-        Self { centre, h_ref, u_min, du, values, logs }
+        let logs: Vec<[f64; 8]> = values.iter().map(|v| v.map(|x| if x > 0.0 { x.ln() } else { f64::NAN })).collect();
+        let log_steps = logs
+            .windows(2)
+            .map(|w| {
+                std::array::from_fn(|i| if w[0][i].is_nan() || w[1][i].is_nan() { f64::NAN } else { w[1][i] - w[0][i] })
+            })
+            .collect();
+        Self { centre, h_ref, u_min, du, values, log_steps }
     }
 
     /// Number of tabulated gaps.
@@ -198,14 +220,10 @@ impl FilmModel for Tabulated {
             (k, s - k as f64)
         };
         let (a, b) = (&self.values[k], &self.values[k + 1]);
-        let (la, lb) = (&self.logs[k], &self.logs[k + 1]);
+        let d = &self.log_steps[k];
         let mut v = [0.0; 8];
         for i in 0..8 {
-            v[i] = if la[i].is_nan() || lb[i].is_nan() {
-                a[i] + t * (b[i] - a[i])
-            } else {
-                (la[i] + t * (lb[i] - la[i])).exp()
-            };
+            v[i] = if d[i].is_nan() { a[i] + t * (b[i] - a[i]) } else { a[i] * exp_near_zero(t * d[i]) };
         }
         LocalFilm::from_array(v)
     }
