@@ -388,9 +388,13 @@ impl ComplianceMatrix {
         let n = self.len();
         check_len("pressure field", n, p_pa.len())?;
         check_len("deflection buffer", n, dh_m.len())?;
-        for (row, out) in self.c.chunks_exact(n).zip(dh_m.iter_mut()) {
-            *out = row.iter().zip(p_pa).map(|(c, p)| c * p).sum();
-        }
+        // faer's SIMD kernel: the coupling applies C once per iteration, and
+        // a plain dot-product loop (kept in order by strict floating point)
+        // was an eighth of a compliant cycle's time.
+        let c = faer::MatRef::from_row_major_slice(&self.c, n, n);
+        let p = faer::MatRef::from_column_major_slice(p_pa, n, 1);
+        let dh = faer::MatMut::from_column_major_slice_mut(dh_m, n, 1);
+        faer::linalg::matmul::matmul(dh, faer::Accum::Replace, c, p, 1.0, faer::Par::Seq);
         Ok(())
     }
 
