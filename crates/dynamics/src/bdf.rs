@@ -145,6 +145,19 @@ pub trait OdeSystem {
         let _ = (t, y, f_y, jac);
         Ok(false)
     }
+
+    /// A step-size limit of the system's own, checked on every step that has
+    /// passed the error test: the size of the step from `y_old` to `y_new`
+    /// against the largest the system accepts, as a ratio (at most 1:
+    /// accept). A step with a ratio above 1 is rejected and retried shorter,
+    /// by the factor `0.9 / ratio` (a ratio proportional to the step, as a
+    /// change of state is); after an accepted step the next step grows by at
+    /// most that factor too. The piston's films use it for the thesis's
+    /// `dh/h` control (Eq. 5.31). The default accepts every step.
+    fn step_ratio(&mut self, y_old: &[f64], y_new: &[f64]) -> f64 {
+        let _ = (y_old, y_new);
+        0.0
+    }
 }
 
 /// Absolute error tolerance: one for all components or one per component
@@ -356,6 +369,8 @@ pub struct BdfStats {
     pub newton_iterations: usize,
     /// Newton convergence failures (each causes a retry).
     pub newton_failures: usize,
+    /// Steps rejected by the system's own limit ([`OdeSystem::step_ratio`]).
+    pub limited_steps: usize,
 }
 
 /// One accepted step, for drivers that watch the step-size history.
@@ -812,6 +827,16 @@ impl Bdf {
                 continue;
             }
 
+            // The system's own step limit.
+            let ratio = sys.step_ratio(&self.diff[..n], &self.y_new);
+            if ratio.is_nan() || ratio > 1.0 {
+                self.stats.limited_steps += 1;
+                let factor = if ratio.is_finite() { (0.9 / ratio).clamp(MIN_FACTOR, 0.9) } else { MIN_FACTOR };
+                self.rescale(factor);
+                self.n_equal_steps = 0;
+                continue;
+            }
+
             // Accept: update the differences. D_{k+2} = d - D_{k+1},
             // D_{k+1} = d, D_j += D_{j+1} for j = k..0.
             let h_taken = self.h;
@@ -865,6 +890,15 @@ impl Bdf {
                 if best != 1 || factor >= MIN_GROWTH {
                     self.order = k + best - 1;
                     self.rescale(factor);
+                    self.n_equal_steps = 0;
+                }
+            }
+            // Keep the next step within the system's limit (the ratio grows
+            // in proportion to the step).
+            if ratio > 0.0 && self.h > h_taken * 0.9 / ratio {
+                let target = (h_taken * 0.9 / ratio).max(h_taken * MIN_FACTOR);
+                if target < self.h {
+                    self.rescale(target / self.h);
                     self.n_equal_steps = 0;
                 }
             }

@@ -698,3 +698,68 @@ fn transient_rhs_failures_shorten_the_step() {
     assert!((y[0] - (-2.0f64).exp()).abs() < 1e-4 * (-2.0f64).exp(), "{}", y[0]);
     assert!(bdf.stats().newton_failures >= 3);
 }
+
+// ------------------------------------------------------------ system step limit
+
+/// A system that accepts no step changing `y` by more than `max_change`
+/// (as the piston's `dh/h` control does, Eq. 5.31).
+struct Limited {
+    calls: usize,
+    max_change: f64,
+}
+
+impl OdeSystem for Limited {
+    type Error = Infallible;
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, t: f64, _y: &[f64], dydt: &mut [f64]) -> Result<(), Infallible> {
+        self.calls += 1;
+        dydt[0] = t.cos();
+        Ok(())
+    }
+    fn step_ratio(&mut self, y_old: &[f64], y_new: &[f64]) -> f64 {
+        (y_new[0] - y_old[0]).abs() / self.max_change
+    }
+}
+
+/// `y' = cos t`: without a limit the BDF takes long steps on this smooth
+/// solution; with `|dy| <= 0.01` per step every accepted step obeys it, the
+/// steps cover [0, 10] with at least the 1 / 0.01 steps the total variation
+/// (about 6.5) requires, few tries are wasted (the next step is sized from
+/// the last ratio), and the answer keeps its accuracy (`sin 10` within
+/// 10 rtol).
+#[test]
+fn a_system_step_limit_bounds_every_step() {
+    let run = |max_change: f64| {
+        let mut s = Limited { calls: 0, max_change };
+        let mut bdf = Bdf::new(1, opts(1e-6, 1e-8)).unwrap();
+        bdf.init(0.0, &[0.0]).unwrap();
+        let mut largest: f64 = 0.0;
+        let mut y_prev = 0.0;
+        bdf.set_stop_time(Some(10.0));
+        while bdf.t() < 10.0 {
+            bdf.step(&mut s).unwrap();
+            largest = largest.max((bdf.y()[0] - y_prev).abs());
+            y_prev = bdf.y()[0];
+        }
+        (bdf.stats(), largest, bdf.y()[0])
+    };
+    let (free, free_largest, _) = run(f64::INFINITY);
+    let (limited, largest, y) = run(0.01);
+    report("free", &free);
+    report("dy <= 0.01", &limited);
+    eprintln!("largest |dy|: free {free_largest:.3}, limited {largest:.4}; limited tries {}", limited.limited_steps);
+    assert!(free_largest > 0.05, "the unlimited run takes long steps ({free_largest})");
+    assert!(largest <= 0.01, "largest accepted change {largest}");
+    let variation = 6.5;
+    assert!(limited.steps as f64 >= variation / 0.01, "{} steps", limited.steps);
+    assert!(
+        limited.limited_steps * 10 < limited.steps,
+        "{} of {} tries rejected",
+        limited.limited_steps,
+        limited.steps
+    );
+    assert!((y - 10f64.sin()).abs() < 1e-5, "y(10) = {y}");
+    assert_eq!(free.limited_steps, 0);
+}
