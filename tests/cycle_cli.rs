@@ -142,7 +142,8 @@ fn custom_oil_keys_reach_the_model() {
 /// A run that fails part-way keeps what it computed: a non-zero exit, a
 /// summary.json that says it failed and why, and the failing cycle's rows
 /// so far in cycle.csv. (A compliant skirt pressed onto the liner, where
-/// the fixed-point coupling does not converge, fails in its first cycle.)
+/// the fixed-point coupling does not converge, fails in its first cycle;
+/// the error names the coupling and what to use instead.)
 #[test]
 fn a_failed_run_keeps_its_rows() {
     let dir = tempfile::tempdir().unwrap();
@@ -151,11 +152,13 @@ fn a_failed_run_keeps_its_rows() {
         .arg(case())
         .args(["--out", dir.path().to_str().unwrap(), "--quiet", "--formats", ""])
         .args(["--set", "compliance.model=built-in", "--set", "skirt.clearance_um=15", "--set", "oil.film_um=15"])
+        .args(["--set", "compliance.coupling=fixed-point"])
         .output()
         .unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("crank angle") && err.contains("cycle 1"), "{err}");
+    assert!(err.contains("fixed-point iterations") && err.contains("compliance.coupling = \"newton\""), "{err}");
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["status"], "failed");

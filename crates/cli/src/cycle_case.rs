@@ -117,8 +117,8 @@ pub static KEYS: &[KeySpec] = &[
     real("compliance.youngs_gpa", 1.0, 500.0, 1e9, "GPa", D::Real(72.0), "Skirt Young's modulus (built-in model)."),
     real("compliance.poisson", 0.0, 0.5, 1.0, "-", D::Real(0.33), "Skirt Poisson ratio (built-in model)."),
     KeySpec { path: "compliance.side_support", kind: Kind::Choice(&["simply-supported", "clamped"]), unit: "-", default: D::Text("simply-supported"), doc: "How the pin bosses hold the skirt's side edges." },
-    KeySpec { path: "compliance.coupling", kind: Kind::Choice(&["fixed-point"]), unit: "-", default: D::Text("fixed-point"), doc: "Deformation coupling (the Newton coupling of Ch. 5 is not built yet)." },
-    real("compliance.relaxation", 0.01, 1.0, 1.0, "-", D::Real(0.5), "Relaxation of the fixed-point coupling."),
+    KeySpec { path: "compliance.coupling", kind: Kind::Choice(&["newton", "fixed-point"]), unit: "-", default: D::Text("newton"), doc: "Deformation coupling: `newton` (Ch. 5's combined system, Newton's method with the film's and the contact's linearisation) or `fixed-point` (the legacy relaxed iteration; fails to converge where the skirt presses on the liner)." },
+    real("compliance.relaxation", 0.01, 1.0, 1.0, "-", D::Real(0.5), "Initial relaxation of the fixed-point coupling (then adapted by Aitken's rule)."),
     real("compliance.tolerance_um", 1e-6, 10.0, UM, "um", D::Real(0.01), "Largest change of the elastic gap accepted as converged."),
     KeySpec { path: "compliance.max_iterations", kind: Kind::Int { min: 1, max: 10000 }, unit: "-", default: D::Int(200), doc: "Coupling iterations per evaluation." },
     KeySpec { path: "thermal.enabled", kind: Kind::Bool, unit: "-", default: D::Bool(false), doc: "Thermal growth of skirt and liner (off in the thesis baseline)." },
@@ -137,6 +137,7 @@ pub static KEYS: &[KeySpec] = &[
     real("solver.periodic_tolerance_um", 1e-4, 100.0, UM, "um", D::Real(0.5), "Cycles are periodic when e_t, e_b repeat within this."),
     real("solver.output_step_deg", 0.1, 10.0, 1.0, "deg", D::Real(1.0), "Output step (must divide 720)."),
     real("solver.max_step_deg", 0.01, 30.0, 1.0, "deg", D::Real(2.0), "Largest integrator step."),
+    real("solver.max_dh_over_h", 0.001, 10.0, 1.0, "-", D::Real(0.1), "Largest relative change of the film thickness in one integrator step (the thesis's dh/h control, Eq. 5.31; 10 practically turns it off)."),
 ];
 
 /// Reads `ca_deg,value` rows of a CSV (with a header line) into two columns.
@@ -363,10 +364,16 @@ pub fn build(v: &Values) -> Result<CycleCase> {
             Some(ContactSettings { asperities, boundary_friction: v.real("contact.boundary_friction") })
         }
     };
-    let fixed_point = || Coupling::FixedPoint {
-        relaxation: v.real("compliance.relaxation"),
-        tolerance: v.real("compliance.tolerance_um"),
-        max_iterations: v.int("compliance.max_iterations") as usize,
+    let coupling = || match v.text("compliance.coupling") {
+        "fixed-point" => Coupling::FixedPoint {
+            relaxation: v.real("compliance.relaxation"),
+            tolerance: v.real("compliance.tolerance_um"),
+            max_iterations: v.int("compliance.max_iterations") as usize,
+        },
+        _ => Coupling::Newton {
+            tolerance: v.real("compliance.tolerance_um"),
+            max_iterations: v.int("compliance.max_iterations") as usize,
+        },
     };
     // The compliance acts on the film grid's nodes.
     let grid = SkirtGrid::new(
@@ -392,7 +399,7 @@ pub fn build(v: &Values) -> Result<CycleCase> {
             };
             (
                 [Some(load(thrust, "compliance.thrust_file")?), Some(load(anti, "compliance.antithrust_file")?)],
-                fixed_point(),
+                coupling(),
             )
         }
         _ => {
@@ -404,7 +411,7 @@ pub fn build(v: &Values) -> Result<CycleCase> {
                 _ => EdgeSupport::SimplySupported,
             };
             let c = shell.compliance(&grid).map_err(|e| err("compliance", &e))?;
-            ([Some(c.clone()), Some(c)], fixed_point())
+            ([Some(c.clone()), Some(c)], coupling())
         }
     };
     let step = v.real("solver.output_step_deg");
@@ -418,6 +425,7 @@ pub fn build(v: &Values) -> Result<CycleCase> {
         periodic_tolerance: v.real("solver.periodic_tolerance_um"),
         output_step_deg: step,
         max_step_deg: v.real("solver.max_step_deg"),
+        max_dh_over_h: v.real("solver.max_dh_over_h"),
         ..CycleOptions::default()
     };
     let name = v.text_opt("case.name").map(str::to_string).unwrap_or_else(|| {

@@ -158,7 +158,8 @@ fn json_number(v: f64) -> Value {
 /// nothing to compare with), `output_rows`, `snapshots`, and the counters
 /// `reynolds_solves`, `factorizations`, `film_newton_iterations`,
 /// `bdf_steps`, `bdf_rejected_steps`, `rhs_evaluations`, `jacobians`,
-/// `coupling_iterations` (totals over the run), and
+/// `coupling_iterations`, `coupling_jacobians`, `coupling_stalls` (totals
+/// over the run), and
 /// `reynolds_solves_per_cycle`, `factorizations_per_cycle`,
 /// `bdf_steps_per_cycle` (totals over the cycles run).
 pub fn summary_json(result: &CycleResult, extra: Map<String, Value>) -> Value {
@@ -201,6 +202,8 @@ pub fn summary_json(result: &CycleResult, extra: Map<String, Value>) -> Value {
         ("rhs_evaluations", c.rhs_evaluations),
         ("jacobians", c.jacobians),
         ("coupling_iterations", c.coupling_iterations),
+        ("coupling_jacobians", c.coupling_jacobians),
+        ("coupling_stalls", c.coupling_stalls),
     ];
     for (key, n) in counts {
         m.insert(key.to_string(), Value::from(n));
@@ -932,6 +935,8 @@ mod tests {
             rhs_evaluations: 1100,
             jacobians: 30,
             coupling_iterations: 5,
+            coupling_jacobians: 2,
+            coupling_stalls: 1,
         };
         CycleResult {
             rows,
@@ -1042,6 +1047,8 @@ mod tests {
             "rhs_evaluations",
             "jacobians",
             "coupling_iterations",
+            "coupling_jacobians",
+            "coupling_stalls",
             "cycle_changes_um",
             "wall_s",
             "case",
@@ -1075,6 +1082,8 @@ mod tests {
         assert_eq!(json["rhs_evaluations"], 1100);
         assert_eq!(json["jacobians"], 30);
         assert_eq!(json["coupling_iterations"], 5);
+        assert_eq!(json["coupling_jacobians"], 2);
+        assert_eq!(json["coupling_stalls"], 1);
         assert_eq!(json["output_rows"], 73);
         assert_eq!(json["snapshots"], 2);
         let changes = json["cycle_changes_um"].as_array().unwrap();

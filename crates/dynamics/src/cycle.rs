@@ -96,6 +96,67 @@ pub enum Coupling {
         /// Iteration limit per evaluation.
         max_iterations: usize,
     },
+    /// Ch. 5's combined system: Newton's method on `dh = C p_total(h0 + dh)`
+    /// with the Jacobian `I - C (dp/dh + dp_c/dh)` of the film (from the
+    /// converged film's own linearisation, [`FilmSolver::pressure_gap_jacobian`])
+    /// and of the contact law; the Jacobian is reused across iterations and
+    /// evaluations while the residual falls fast, and rebuilt when it does not.
+    Newton {
+        /// Largest change of the elastic gap accepted as converged, m.
+        tolerance: f64,
+        /// Iteration limit per evaluation.
+        max_iterations: usize,
+    },
+}
+
+/// The Newton coupling rebuilds its Jacobian when the residual falls by less
+/// than this factor in one iteration (a fresh Jacobian gives quadratic
+/// convergence; a kept one still gives a fast linear rate while the state
+/// has moved little).
+const NEWTON_SLOW: f64 = 0.25;
+/// Shortest fraction of a Newton step the coupling's backtracking tries
+/// before it takes the step anyway (with a fresh Jacobian).
+const NEWTON_MIN_DAMPING: f64 = 1.0 / 64.0;
+/// A Newton coupling whose backtracking stalls (no step lowers the
+/// residual) is accepted if its residual is within this factor of the
+/// tolerance, and counted in [`CycleCounters::coupling_stalls`].
+const NEWTON_STALL_FACTOR: f64 = 10.0;
+/// Gap below which the Newton coupling's step limiter measures the closing
+/// against this value instead, m (a gap at or below zero, where wavy crests
+/// touch, may still close by this much).
+const NEWTON_GAP_FLOOR: f64 = 0.1e-6;
+
+/// The Newton coupling's Jacobian `J = I - C (S + D)` of one side, LU-factorised
+/// (dense, partial pivoting): `S = dp/dh` of the film, `D = diag(dp_c/dh)` of
+/// the contact law. `C` is positive (pressure opens the gap) and `S`, `D`
+/// are negative (a wider gap carries less pressure), so `J` is `I` plus a
+/// positive operator: well conditioned however stiff the contact, where the
+/// fixed-point iteration's contraction factor `|C (S + D)|` exceeds one.
+struct NewtonJacobian {
+    lu: faer::linalg::solvers::PartialPivLu<f64>,
+    n: usize,
+}
+
+impl NewtonJacobian {
+    fn new(compliance: &ComplianceMatrix, sensitivity: &[f64], contact_slope: &[f64]) -> Self {
+        use faer::linalg::matmul::matmul;
+        use faer::{Accum, Mat, MatRef, Par};
+        let n = compliance.len();
+        let c = MatRef::from_row_major_slice(compliance.as_row_major(), n, n);
+        let mut m = MatRef::from_column_major_slice(sensitivity, n, n).to_owned();
+        for (k, d) in contact_slope.iter().enumerate() {
+            m[(k, k)] += d;
+        }
+        let mut j = Mat::<f64>::identity(n, n);
+        matmul(j.as_mut(), Accum::Add, c, m.as_ref(), -1.0, Par::Seq);
+        Self { lu: j.partial_piv_lu(), n }
+    }
+
+    /// Overwrites `rhs` with `J^-1 rhs`.
+    fn solve(&self, rhs: &mut [f64]) {
+        use faer::linalg::solvers::Solve;
+        self.lu.solve_in_place(faer::MatMut::from_column_major_slice_mut(rhs, self.n, 1));
+    }
 }
 
 /// Film grid and solver settings of each skirt side.
@@ -195,6 +256,10 @@ pub struct CycleOptions {
     pub snapshots_deg: Vec<f64>,
     /// Largest integrator step, degrees.
     pub max_step_deg: f64,
+    /// Largest relative change of the film thickness in one integrator step
+    /// (the thesis's `dh/h` control, Eq. 5.31); a longer step is rejected
+    /// and retried shorter. Infinite: no limit.
+    pub max_dh_over_h: f64,
 }
 
 impl Default for CycleOptions {
@@ -208,6 +273,7 @@ impl Default for CycleOptions {
             output_step_deg: 1.0,
             snapshots_deg: Vec::new(),
             max_step_deg: 2.0,
+            max_dh_over_h: 0.1,
         }
     }
 }
@@ -337,8 +403,16 @@ pub struct CycleCounters {
     pub rhs_evaluations: usize,
     /// Jacobian evaluations.
     pub jacobians: usize,
-    /// Fixed-point coupling iterations.
+    /// Coupling iterations (fixed-point or Newton; each is one film solve
+    /// per side).
     pub coupling_iterations: usize,
+    /// Jacobians built by the Newton coupling (each one film linearisation,
+    /// one sparse and one dense factorisation).
+    pub coupling_jacobians: usize,
+    /// Newton couplings accepted at a stall (within 10x the tolerance, where
+    /// the discrete film's pressure jumps as nodes switch between full and
+    /// ruptured and no deformation meets the tolerance).
+    pub coupling_stalls: usize,
 }
 
 /// Everything a run produces.
@@ -409,8 +483,16 @@ struct SideState {
     thermal_gap: Vec<f64>,
     mu: Vec<f64>,
     contact: Vec<f64>,
+    /// d(contact pressure)/d(gap) per node, Pa/m.
+    contact_slope: Vec<f64>,
     total: Vec<f64>,
     shear: Vec<f64>,
+    /// dp/dh of the film (n x n, column-major), for the Newton coupling.
+    sensitivity: Vec<f64>,
+    /// The Newton coupling's factorised Jacobian, kept across evaluations.
+    newton: Option<NewtonJacobian>,
+    /// The Newton coupling's last step (from `residual_prev`), m.
+    newton_step: Vec<f64>,
 }
 
 /// Figures of one evaluation of one side.
@@ -436,6 +518,8 @@ struct SkirtOde<'a> {
     last: [SideEval; 2],
     last_residual: f64,
     temps: Vec<f64>,
+    /// Largest `dh/h` per integrator step (Eq. 5.31).
+    max_dh_over_h: f64,
 }
 
 const NSTATE: usize = 8;
@@ -476,7 +560,7 @@ const TABLE_H_MAX: f64 = 5e-3;
 const TABLE_POINTS: usize = 8192;
 
 impl<'a> SkirtOde<'a> {
-    fn new(case: &'a EngineCase) -> Result<Self, DynamicsError> {
+    fn new(case: &'a EngineCase, max_dh_over_h: f64) -> Result<Self, DynamicsError> {
         case.inertia.validate()?;
         let wavy = match (&case.contact, case.texture.waviness) {
             (Some(c), Some((profile, amplitude, wavelength))) if amplitude > 0.0 => {
@@ -509,6 +593,7 @@ impl<'a> SkirtOde<'a> {
                 SolverOptions { cavitation: f.cavitation, tolerance: 1e-9, max_iterations: 100, ..Default::default() };
             let solver =
                 FilmSolver::new(mesh.grid, options).map_err(|e| DynamicsError::invalid("film", e.to_string()))?;
+            let newton = compliance.is_some() && matches!(case.coupling, Coupling::Newton { .. });
             Ok(SideState {
                 mesh,
                 solver,
@@ -523,8 +608,12 @@ impl<'a> SkirtOde<'a> {
                 thermal_gap: vec![0.0; n],
                 mu: vec![0.0; n],
                 contact: vec![0.0; n],
+                contact_slope: vec![0.0; n],
                 total: vec![0.0; n],
                 shear: vec![0.0; n],
+                sensitivity: if newton { vec![0.0; n * n] } else { Vec::new() },
+                newton: None,
+                newton_step: vec![0.0; n],
             })
         };
         let sides =
@@ -537,6 +626,7 @@ impl<'a> SkirtOde<'a> {
             last: [SideEval::default(); 2],
             last_residual: 0.0,
             temps: vec![0.0; n],
+            max_dh_over_h,
         })
     }
 
@@ -603,15 +693,19 @@ impl<'a> SkirtOde<'a> {
                 }
             }
             let iterations = match (&side.compliance, case.coupling) {
-                (Some(_), Coupling::FixedPoint { max_iterations, .. }) => max_iterations,
+                (Some(_), Coupling::FixedPoint { max_iterations, .. } | Coupling::Newton { max_iterations, .. }) => {
+                    max_iterations
+                }
                 _ => 1,
             };
-            let coupled = side.compliance.is_some() && matches!(case.coupling, Coupling::FixedPoint { .. });
+            let coupled = side.compliance.is_some() && !matches!(case.coupling, Coupling::Rigid);
             let mut converged = !coupled;
             let mut change = 0.0;
+            let mut previous_change = f64::INFINITY;
+            let mut damping = 1.0;
             let mut omega = match case.coupling {
                 Coupling::FixedPoint { relaxation, .. } => relaxation,
-                Coupling::Rigid => 1.0,
+                _ => 1.0,
             };
             for iteration in 0..iterations {
                 // Gap with the current deformation.
@@ -640,59 +734,159 @@ impl<'a> SkirtOde<'a> {
                 let ev = &mut evals[si];
                 ev.wetted_area = summary.wetted_area;
                 ev.mu_mid = mu_mid;
-                // Contact pressure from the gap to the crests' mean line.
+                // Contact pressure from the gap to the crests' mean line, and
+                // its slope (for the Newton coupling).
                 ev.peak_contact = 0.0;
                 for k in 0..side.gap.len() {
                     let h = side.total[k];
-                    let pc = match (&side.wavy, &case.contact) {
-                        (Some(w), _) => w.evaluate(h).map(|s| s.pressure).unwrap_or(0.0),
-                        (None, Some(c)) => c.asperities.pressure(h),
-                        (None, None) => 0.0,
+                    let (pc, dpc) = match (&side.wavy, &case.contact) {
+                        (Some(w), _) => w.evaluate(h).map_or((0.0, 0.0), |s| (s.pressure, s.dpressure_dgap)),
+                        (None, Some(c)) => {
+                            let a = c.asperities.pressure_and_derivative(h);
+                            (a.pressure, a.dpressure_dgap)
+                        }
+                        (None, None) => (0.0, 0.0),
                     };
                     side.contact[k] = pc;
+                    side.contact_slope[k] = dpc;
                     ev.peak_contact = ev.peak_contact.max(pc);
                 }
                 let Some(c) = &side.compliance else { break };
-                let (relaxation, tolerance) = match case.coupling {
-                    Coupling::FixedPoint { relaxation, tolerance, .. } => (relaxation, tolerance),
-                    Coupling::Rigid => break,
-                };
+                if case.coupling == Coupling::Rigid {
+                    break;
+                }
                 let p = side.solver.pressure();
                 for k in 0..side.gap.len() {
                     side.shear[k] = p[k] - case.film.boundary_pressure + side.contact[k];
                 }
                 c.apply(&side.shear, &mut side.elastic_new)
                     .map_err(|e| DynamicsError::invalid("compliance", e.to_string()))?;
-                // Aitken's dynamic relaxation (Irons and Tuck 1969): the
-                // relaxation factor follows the secant of the last two
-                // residuals, which keeps the iteration stable where the
-                // contact stiffness makes a fixed factor diverge.
-                let (mut num, mut den) = (0.0, 0.0);
+                // Residual of the coupling, G = C p_total(h) - dh.
                 change = 0.0;
                 for k in 0..side.gap.len() {
                     let r = side.elastic_new[k] - side.elastic[k];
-                    let dr = r - side.residual_prev[k];
-                    num += side.residual_prev[k] * dr;
-                    den += dr * dr;
                     change = f64::max(change, r.abs());
                     side.elastic_new[k] = r;
                 }
-                if iteration > 0 && den > 0.0 {
-                    omega = (-omega * num / den).clamp(0.01 * relaxation, 1.0);
-                }
-                for k in 0..side.gap.len() {
-                    let r = side.elastic_new[k];
-                    side.elastic[k] += omega * r;
-                    side.residual_prev[k] = r;
-                }
                 self.counters.coupling_iterations += 1;
-                if change <= tolerance {
-                    converged = true;
-                    break;
+                match case.coupling {
+                    Coupling::Rigid => unreachable!("handled above"),
+                    Coupling::FixedPoint { relaxation, tolerance, .. } => {
+                        if change <= tolerance {
+                            converged = true;
+                            break;
+                        }
+                        // Aitken's dynamic relaxation (Irons and Tuck 1969):
+                        // the relaxation factor follows the secant of the last
+                        // two residuals, which keeps the iteration stable where
+                        // the contact stiffness makes a fixed factor diverge.
+                        let (mut num, mut den) = (0.0, 0.0);
+                        for k in 0..side.gap.len() {
+                            let dr = side.elastic_new[k] - side.residual_prev[k];
+                            num += side.residual_prev[k] * dr;
+                            den += dr * dr;
+                        }
+                        if iteration > 0 && den > 0.0 {
+                            omega = (-omega * num / den).clamp(0.01 * relaxation, 1.0);
+                        }
+                        for k in 0..side.gap.len() {
+                            let r = side.elastic_new[k];
+                            side.elastic[k] += omega * r;
+                            side.residual_prev[k] = r;
+                        }
+                    }
+                    Coupling::Newton { tolerance, .. } => {
+                        if change <= tolerance {
+                            converged = true;
+                            break;
+                        }
+                        // Backtracking on the residual (Armijo on its max
+                        // norm): where a node of the film switches between
+                        // full and ruptured, dp/dh jumps and full Newton
+                        // steps can cycle between a few gaps; a step that
+                        // does not lower the residual is halved, from the
+                        // last iterate that did.
+                        let decreased = change <= (1.0 - 1e-4 * damping) * previous_change;
+                        if !decreased && damping > NEWTON_MIN_DAMPING {
+                            damping *= 0.5;
+                            for k in 0..side.gap.len() {
+                                side.elastic[k] = side.residual_prev[k] + damping * side.newton_step[k];
+                            }
+                            continue;
+                        }
+                        if !decreased && change <= NEWTON_STALL_FACTOR * tolerance {
+                            // Even a 1/64 step does not lower the residual:
+                            // the film's discrete solution jumps here (a node
+                            // or two switching between full and ruptured
+                            // shifts the pressure by a finite amount, seen
+                            // as a plateau of the residual just above the
+                            // tolerance). No deformation meets the tolerance;
+                            // this iterate is as close as the film allows.
+                            self.counters.coupling_stalls += 1;
+                            converged = true;
+                            break;
+                        }
+                        // The Jacobian is kept across iterations and
+                        // evaluations (a chord method) and rebuilt here, at
+                        // the current gap, when it has none yet, when the
+                        // residual falls by less than NEWTON_SLOW per step,
+                        // or when a step had to be shortened.
+                        let slow = change > NEWTON_SLOW * previous_change || damping < 1.0;
+                        if side.newton.is_none() || slow {
+                            side.solver
+                                .pressure_gap_jacobian(&problem, &mut side.sensitivity)
+                                .map_err(|source| DynamicsError::Film { side: mesh.side.name(), ca_deg, source })?;
+                            self.counters.factorizations += 1;
+                            self.counters.coupling_jacobians += 1;
+                            side.newton = Some(NewtonJacobian::new(c, &side.sensitivity, &side.contact_slope));
+                        }
+                        let jac = side.newton.as_ref().expect("built above");
+                        // Step: J d = G, with J = I - C (dp/dh + dp_c/dh).
+                        jac.solve(&mut side.elastic_new);
+                        // A step may not close any node's gap by more than
+                        // half of what it is (Eq. 5.31's dh/h applied to the
+                        // coupling iterate: the film is linearised in h, and
+                        // a gap driven through zero leaves the film model).
+                        let mut t: f64 = 1.0;
+                        for k in 0..side.gap.len() {
+                            let h = side.total[k].max(NEWTON_GAP_FLOOR);
+                            let d = side.elastic_new[k];
+                            if d < 0.0 && -d > 0.5 * h {
+                                t = t.min(0.5 * h / -d);
+                            }
+                        }
+                        for k in 0..side.gap.len() {
+                            side.residual_prev[k] = side.elastic[k];
+                            side.newton_step[k] = t * side.elastic_new[k];
+                            side.elastic[k] += side.newton_step[k];
+                        }
+                        damping = 1.0;
+                        previous_change = change;
+                    }
                 }
             }
             if !converged {
-                return Err(DynamicsError::Coupling { side: mesh.side.name(), ca_deg, iterations, residual: change });
+                let (coupling, advice) = match case.coupling {
+                    Coupling::FixedPoint { .. } => (
+                        "fixed-point",
+                        "the fixed-point iteration diverges once the skirt presses on the liner: use \
+                         compliance.coupling = \"newton\" (or a smaller compliance.relaxation)",
+                    ),
+                    _ => (
+                        "Newton",
+                        "on a coarse film grid a few nodes can flip between full and ruptured film with \
+                         every iterate; try a finer film grid (film.axial_nodes, film.circumferential_nodes) \
+                         or a larger compliance.tolerance_um",
+                    ),
+                };
+                return Err(DynamicsError::Coupling {
+                    side: mesh.side.name(),
+                    ca_deg,
+                    iterations,
+                    residual: change,
+                    coupling,
+                    advice,
+                });
             }
             // Resultants: film normal force, contact force, shear and friction.
             let ev = &mut evals[si];
@@ -753,8 +947,35 @@ impl<'a> SkirtOde<'a> {
     }
 }
 
+impl SkirtOde<'_> {
+    /// Largest relative change of the film thickness over a step from
+    /// `y_old` to `y_new` (the thesis's `dh/h`, Eq. 5.31): the change of the
+    /// rigid gap at each node against the film thickness (the mean oil-filled
+    /// height of the film model; the gap itself for a smooth film) of the
+    /// latest evaluation.
+    fn dh_over_h(&self, y_old: &[f64], y_new: &[f64]) -> f64 {
+        let (dt, db) = (y_new[0] - y_old[0], y_new[1] - y_old[1]);
+        let mut worst = 0.0f64;
+        for side in &self.sides {
+            let m = &side.mesh;
+            for (k, h) in side.total.iter().enumerate() {
+                let w = m.z[k % m.grid.nx] / m.length;
+                let dh = (dt + (db - dt) * w) * m.cos_theta[k];
+                let film = side.model.local(*h).volume_height.max(1e-9);
+                worst = worst.max(dh.abs() / film);
+            }
+        }
+        worst
+    }
+}
+
 impl OdeSystem for SkirtOde<'_> {
     type Error = DynamicsError;
+
+    /// The `dh/h` step control of Eq. 5.31 against `max_dh_over_h`.
+    fn step_ratio(&mut self, y_old: &[f64], y_new: &[f64]) -> f64 {
+        self.dh_over_h(y_old, y_new) / self.max_dh_over_h
+    }
 
     fn dim(&self) -> usize {
         NSTATE
@@ -829,7 +1050,14 @@ pub fn run(
     if !(step > 0.0 && (720.0 / step - (720.0 / step).round()).abs() < 1e-9) {
         return Err(DynamicsError::invalid("solver.output_step_deg", format!("{step}; must divide 720")).into());
     }
-    let mut ode = SkirtOde::new(case)?;
+    if !(options.max_dh_over_h > 0.0) {
+        return Err(DynamicsError::invalid(
+            "solver.max_dh_over_h",
+            format!("{}; must be positive", options.max_dh_over_h),
+        )
+        .into());
+    }
+    let mut ode = SkirtOde::new(case, options.max_dh_over_h)?;
     let omega = case.omega;
     let t_cycle = 4.0 * std::f64::consts::PI / omega;
     let atol_rate = options.atol_eccentricity * omega;
@@ -955,15 +1183,7 @@ pub fn run(
             }
             keep_rows!(bdf.step(&mut ode).map_err(|e| wrap(cycle, bdf.t(), e)), rows);
             let y_new: [f64; NSTATE] = bdf.y().try_into().expect("state dimension");
-            // Largest relative change of the gap over the step (rigid part).
-            for side in &ode.sides {
-                let m = &side.mesh;
-                for (k, h) in side.total.iter().enumerate() {
-                    let w = m.z[k % m.grid.nx] / m.length;
-                    let de = (y_new[0] - y_prev[0]) + ((y_new[1] - y_prev[1]) - (y_new[0] - y_prev[0])) * w;
-                    max_dh = max_dh.max((de * m.cos_theta[k]).abs() / h.abs().max(1e-9));
-                }
-            }
+            max_dh = max_dh.max(ode.dh_over_h(&y_prev, &y_new));
             let energy = lateral_energy(&case.inertia, [y_new[2], y_new[3]]);
             if energy < prev_energy {
                 slap += prev_energy - energy;

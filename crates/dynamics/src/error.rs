@@ -28,9 +28,7 @@ pub enum DynamicsError {
     /// The elastic coupling did not converge.
     #[error(
         "skirt deformation did not converge on the {side} side at crank angle {ca_deg:.2} deg after {iterations} \
-         iterations (change in gap {residual:.3e} m); try a larger compliance.max_iterations, a smaller \
-         compliance.relaxation, or compliance.model = \"rigid\" (the fixed-point coupling does not converge \
-         once the skirt presses hard on the liner)"
+         {coupling} iterations (change in gap {residual:.3e} m); {advice}"
     )]
     Coupling {
         /// Skirt side.
@@ -41,6 +39,10 @@ pub enum DynamicsError {
         iterations: usize,
         /// Last change of the elastic gap, m.
         residual: f64,
+        /// The coupling (`newton`, `fixed-point`).
+        coupling: &'static str,
+        /// What to try.
+        advice: &'static str,
     },
 }
 

@@ -90,3 +90,116 @@ fn runs_are_deterministic() {
     assert_eq!(again.summary.friction_work, r.summary.friction_work);
     assert_eq!(again.rows[400].e_t, r.rows[400].e_t);
 }
+
+// ------------------------------------------------------------ compliant skirt
+
+use pfric_dynamics::compliance::{SkirtGrid, SkirtShell};
+use pfric_dynamics::cycle::{Coupling, CycleError};
+
+/// The reference engine with the built-in shell compliance (5 mm aluminium
+/// wall) on both sides and the given coupling.
+fn compliant(coupling: Coupling) -> EngineCase {
+    let mut c = case();
+    let grid = SkirtGrid::new(
+        c.film.axial_nodes,
+        c.film.circumferential_nodes,
+        c.skirt.scaled_length(),
+        c.skirt.radius * c.skirt.scaled_arc(),
+    )
+    .unwrap();
+    let m = SkirtShell::aluminium(c.skirt.radius, 5e-3).compliance(&grid).unwrap();
+    c.compliance = [Some(m.clone()), Some(m)];
+    c.coupling = coupling;
+    c
+}
+
+const NEWTON: Coupling = Coupling::Newton { tolerance: 1e-8, max_iterations: 200 };
+const FIXED_POINT: Coupling = Coupling::FixedPoint { relaxation: 0.5, tolerance: 1e-8, max_iterations: 200 };
+
+/// Both couplings solve the same equations, `dh = C p_total(h0 + dh)` to
+/// 0.01 um at every evaluation, so their cycles agree to what that
+/// tolerance and the integrator's rtol = 1e-4 allow: friction work within
+/// 0.2 % (measured: 0.11 %) and the eccentricities within 0.2 um all cycle
+/// long (measured: 0.07 um; the compliance moves them by tens of um against
+/// the rigid skirt, which the test checks too, so the agreement means
+/// something). Newton needs fewer film solves for it (measured: 3.6x fewer).
+#[test]
+fn newton_and_fixed_point_couplings_agree() {
+    let options = CycleOptions { max_cycles: 6, ..Default::default() };
+    let newton = run(&compliant(NEWTON), &options, &mut Silent).unwrap();
+    let fixed = run(&compliant(FIXED_POINT), &options, &mut Silent).unwrap();
+    let rigid = result();
+    let (wn, wf) = (newton.summary.friction_work, fixed.summary.friction_work);
+    eprintln!(
+        "work: newton {wn:.4} J, fixed-point {wf:.4} J, rigid {:.4} J; film solves {} / {}; jacobians {}",
+        rigid.summary.friction_work,
+        newton.counters.reynolds_solves,
+        fixed.counters.reynolds_solves,
+        newton.counters.coupling_jacobians
+    );
+    assert!((wn - wf).abs() <= 2e-3 * wf, "newton {wn} J, fixed-point {wf} J");
+    let mut diff: f64 = 0.0;
+    let mut moved: f64 = 0.0;
+    for ((a, b), r) in newton.rows.iter().zip(&fixed.rows).zip(&rigid.rows) {
+        diff = diff.max((a.e_t - b.e_t).abs()).max((a.e_b - b.e_b).abs());
+        moved = moved.max((a.e_t - r.e_t).abs()).max((a.e_b - r.e_b).abs());
+    }
+    eprintln!("largest eccentricity difference {:.3} um; compliance moves them by {:.3} um", diff * 1e6, moved * 1e6);
+    assert!(diff <= 0.2e-6, "eccentricities differ by {diff:e} m");
+    assert!(moved >= 10.0 * diff, "the compliance must matter for the comparison to mean something");
+    assert!(newton.counters.reynolds_solves < fixed.counters.reynolds_solves);
+    assert!(newton.counters.coupling_jacobians > 0);
+}
+
+/// Where the skirt presses on the liner (15 um clearance, 15 um of oil), the
+/// contact stiffness makes the fixed-point iteration diverge; Newton's
+/// coupling, with the contact law's slope in its Jacobian, converges there.
+#[test]
+fn newton_coupling_converges_in_contact_where_fixed_point_fails() {
+    let press = |coupling| {
+        let mut c = compliant(coupling);
+        c.skirt.clearance = 15e-6;
+        c.film.oil_film = Some(15e-6);
+        c
+    };
+    let options = CycleOptions { max_cycles: 2, periodic_tolerance: 1e-3, ..Default::default() };
+    match run(&press(FIXED_POINT), &options, &mut Silent) {
+        Err(CycleError::Integrator { source, .. }) => {
+            let text = format!("{source:?}");
+            assert!(text.contains("Coupling") && text.contains("fixed-point"), "{text}");
+        }
+        other => panic!("the fixed-point coupling was expected to fail: {:?}", other.map(|r| r.summary)),
+    }
+    let newton = run(&press(NEWTON), &options, &mut Silent).unwrap();
+    eprintln!(
+        "newton in contact: {:.3} J ({:.3} J contact), peak contact {:.2} MPa",
+        newton.summary.friction_work,
+        newton.summary.friction_work_contact,
+        newton.summary.peak_contact_pressure * 1e-6
+    );
+    assert!(newton.summary.friction_work_contact > 0.0 && newton.summary.peak_contact_pressure > 0.0);
+}
+
+/// Eq. 5.31: with `max_dh_over_h = 0.02` no step changes the film thickness
+/// by more than 2 % (the run's reported maximum), it takes more steps than
+/// with the default 0.1, and the friction work moves by less than 0.5 %.
+#[test]
+fn dh_over_h_control_bounds_the_step() {
+    let loose = result();
+    let tight =
+        run(&case(), &CycleOptions { max_cycles: 6, max_dh_over_h: 0.02, ..Default::default() }, &mut Silent).unwrap();
+    eprintln!(
+        "dh/h: default {:.4} in {} steps; limited to 0.02: {:.4} in {} steps; work {:.4} / {:.4} J",
+        loose.summary.max_dh_over_h,
+        loose.counters.bdf_steps,
+        tight.summary.max_dh_over_h,
+        tight.counters.bdf_steps,
+        loose.summary.friction_work,
+        tight.summary.friction_work
+    );
+    assert!(loose.summary.max_dh_over_h <= 0.1 && loose.summary.max_dh_over_h > 0.02);
+    assert!(tight.summary.max_dh_over_h <= 0.02);
+    assert!(tight.counters.bdf_steps > loose.counters.bdf_steps);
+    let (a, b) = (loose.summary.friction_work, tight.summary.friction_work);
+    assert!((a - b).abs() <= 5e-3 * a, "{a} J against {b} J");
+}
