@@ -14,6 +14,8 @@ mod input;
 mod keys;
 mod oil;
 mod plot;
+mod sweep;
+mod sweep_plot;
 
 #[derive(Parser, Debug)]
 #[command(name = "pfric", version, about = "Piston-skirt friction over an engine cycle")]
@@ -32,6 +34,8 @@ enum Command {
     Film(film::FilmArgs),
     /// Lubricant library: list oils, evaluate viscosity, plot it.
     Oil(oil::OilArgs),
+    /// Run a grid of cases across cores (docs/sweep.md); `sweep merge` joins shards.
+    Sweep(sweep::SweepArgs),
 }
 
 fn main() -> ExitCode {
@@ -43,6 +47,7 @@ fn main() -> ExitCode {
         Command::CaseReference => cycle::print_reference(&mut out),
         Command::Film(args) => film::run(args, &mut out),
         Command::Oil(args) => oil::run(args, &mut out),
+        Command::Sweep(args) => sweep::run(args, &mut out),
     };
     let _ = out.flush();
     match result {

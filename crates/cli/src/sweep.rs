@@ -1,0 +1,513 @@
+//! `pfric sweep GRID.toml [--out DIR] [--jobs N] [--shard K/N] [--resume] [--keep-runs] [--formats svg,png] [--quiet]`
+//! and `pfric sweep merge DIR... [--out DIR] [--formats svg,png]`.
+//!
+//! The engine side of the parameter sweep (the generic part is the
+//! `pfric-sweep` crate): the grid's runs are validated against the case-key
+//! registry by reading and building each run's case exactly as `pfric cycle
+//! --set` would; each run reads the base case with its overrides, builds it
+//! and runs the cycle with the film solver single-threaded, and its figures
+//! are those of `summary.json`. A progress bar on stderr (off with
+//! `--quiet`, and off when stderr is not a terminal), the sensitivity table
+//! and its pictures for one-at-a-time sweeps. docs/sweep.md describes grid
+//! files and the outputs.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::{Map, Value as Json};
+use toml::Value;
+
+use pfric_dynamics::cycle::{CycleResult, Silent};
+use pfric_sweep::{
+    merge, run as run_sweep, sensitivity, CaseKeys, Design, Figure, Figures, Grid, Manifest, Measure, Observer,
+    Options, RunSpec, Runner, Shard, Status, Table,
+};
+
+use crate::cycle_case::{build, KEYS};
+use crate::cycle_output::{summary_json, write_cycle_csv, write_summary_json};
+use crate::keys;
+use crate::sweep_plot::write_sensitivity_plots;
+
+/// Arguments of `pfric sweep`.
+#[derive(clap::Args, Debug)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct SweepArgs {
+    /// `merge`: join the output folders of shards.
+    #[command(subcommand)]
+    pub action: Option<SweepAction>,
+    /// Grid file (TOML; docs/sweep.md).
+    #[arg(required = true)]
+    pub grid: Option<PathBuf>,
+    /// Output folder (default: out/<grid name>/).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Runs at a time, one core each (default: all cores).
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
+    /// Run only the K-th of N slices of the grid (run ids with id % N = K - 1).
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Continue the sweep in the output folder: keep its ok rows, redo the rest.
+    #[arg(long)]
+    pub resume: bool,
+    /// Also keep each run's cycle.csv and summary.json in runs/<run id>/.
+    #[arg(long)]
+    pub keep_runs: bool,
+    /// Picture formats of the sensitivity plots, comma separated (svg, png; empty: none).
+    #[arg(long, value_name = "FMT,...", value_delimiter = ',', default_value = "svg,png")]
+    pub formats: Vec<String>,
+    /// Validate the grid and list its runs without running any.
+    #[arg(long)]
+    pub check: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Subcommands of `pfric sweep`.
+#[derive(clap::Subcommand, Debug)]
+pub enum SweepAction {
+    /// Join shard output folders of one grid into one sweep.csv (and the
+    /// sensitivity table once every run is there).
+    Merge(MergeArgs),
+}
+
+/// Arguments of `pfric sweep merge`.
+#[derive(clap::Args, Debug)]
+pub struct MergeArgs {
+    /// Output folders of `pfric sweep --shard K/N`.
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// Folder of the merged sweep (default: out/<grid name>/).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Picture formats, comma separated (svg, png; empty: none).
+    #[arg(long, value_name = "FMT,...", value_delimiter = ',', default_value = "svg,png")]
+    pub formats: Vec<String>,
+}
+
+/// `name version`, recorded in sweep.json.
+fn tool() -> String {
+    format!("pfric {}", env!("CARGO_PKG_VERSION"))
+}
+
+/// A toml value as `--set` text (TOML syntax: strings quoted).
+fn set_text(v: &Value) -> String {
+    v.to_string()
+}
+
+fn to_sets(overrides: &[(String, Value)]) -> Vec<(String, String)> {
+    overrides.iter().map(|(k, v)| (k.clone(), set_text(v))).collect()
+}
+
+/// A key's default in the case file's units, as a toml value.
+fn default_value(spec: &keys::KeySpec) -> Option<Value> {
+    match spec.default {
+        keys::Default::Real(x) => Some(Value::Float(x)),
+        keys::Default::Int(i) => Some(Value::Integer(i)),
+        keys::Default::Text(t) => Some(Value::String(t.to_string())),
+        keys::Default::Bool(b) => Some(Value::Boolean(b)),
+        keys::Default::Required | keys::Default::None => None,
+    }
+}
+
+/// The case-key registry as the sweep's validator: base values from the
+/// base case file, and each run checked by reading and building its case.
+struct EngineKeys {
+    base: PathBuf,
+    values: keys::Values,
+}
+
+impl EngineKeys {
+    fn new(base: &Path) -> Result<EngineKeys> {
+        let values = keys::read(KEYS, base, &[])?;
+        Ok(EngineKeys { base: base.to_path_buf(), values })
+    }
+}
+
+impl CaseKeys for EngineKeys {
+    fn base_value(&self, key: &str) -> Result<Option<Value>, String> {
+        let Some(spec) = keys::spec(KEYS, key) else {
+            // The registry's own message, with its "did you mean".
+            let probe = vec![(key.to_string(), Value::Boolean(false))];
+            return Err(match keys::from_flat(KEYS, &self.base, probe) {
+                Err(e) => e.to_string(),
+                Ok(_) => format!("`{key}` is not a case key"),
+            });
+        };
+        Ok(self.values.given().get(spec.path).cloned().or_else(|| default_value(spec)))
+    }
+
+    fn check(&self, overrides: &[(String, Value)]) -> Result<(), String> {
+        let values = keys::read(KEYS, &self.base, &to_sets(overrides)).map_err(|e| format!("{e:#}"))?;
+        build(&values).map(|_| ()).map_err(|e| format!("{e:#}"))
+    }
+}
+
+/// An error and its causes, each once (as summary.json records them).
+fn chain(e: &dyn std::error::Error) -> String {
+    let mut text = e.to_string();
+    let mut source = e.source();
+    while let Some(cause) = source {
+        let t = cause.to_string();
+        if !text.ends_with(&t) {
+            text.push_str(": ");
+            text.push_str(&t);
+        }
+        source = cause.source();
+    }
+    text
+}
+
+/// Figures that lead the figure columns, in this order.
+const LEAD_FIGURES: [&str; 9] = [
+    "friction_work_j",
+    "friction_work_hydro_j",
+    "friction_work_contact_j",
+    "friction_work_thrust_j",
+    "friction_work_antithrust_j",
+    "fmep_kpa",
+    "mean_friction_power_w",
+    "min_gap_um",
+    "periodic",
+];
+
+/// The figure columns: every scalar of summary.json, the friction figures
+/// first, then the others in alphabetical order.
+fn figure_names() -> Vec<String> {
+    let empty = CycleResult {
+        rows: Vec::new(),
+        summary: Default::default(),
+        snapshots: Vec::new(),
+        counters: Default::default(),
+        cycle_changes: Vec::new(),
+    };
+    match summary_json(&empty, Map::new()) {
+        Json::Object(m) => {
+            let mut names: Vec<String> =
+                m.into_iter().filter(|(_, v)| !(v.is_array() || v.is_object())).map(|(k, _)| k).collect();
+            names.sort_by_key(|n| (LEAD_FIGURES.iter().position(|l| l == n).unwrap_or(LEAD_FIGURES.len()), n.clone()));
+            names
+        }
+        _ => Vec::new(),
+    }
+}
+
+fn figures_of(summary: &Json, names: &[String]) -> Figures {
+    let mut f = Figures::new();
+    for n in names {
+        let fig = match &summary[n.as_str()] {
+            Json::Number(x) if x.is_i64() => Figure::Int(x.as_i64().expect("i64")),
+            Json::Number(x) => Figure::Real(x.as_f64().unwrap_or(f64::NAN)),
+            Json::Bool(b) => Figure::Bool(*b),
+            Json::String(s) => Figure::Text(s.clone()),
+            _ => continue,
+        };
+        f.insert(n.clone(), fig);
+    }
+    f
+}
+
+/// One run: the base case with the run's overrides, the cycle, the figures
+/// of summary.json.
+struct EngineRunner {
+    base: PathBuf,
+    figures: Vec<String>,
+    keep: Option<PathBuf>,
+}
+
+impl EngineRunner {
+    fn keep(&self, run: &RunSpec, result: &std::result::Result<CycleResult, String>) -> Result<(), String> {
+        let Some(root) = &self.keep else { return Ok(()) };
+        let dir = root.join(run.id.to_string());
+        let io = |e: anyhow::Error| format!("keeping run {} in {}: {e:#}", run.id, dir.display());
+        std::fs::create_dir_all(&dir).map_err(|e| io(e.into()))?;
+        let mut extra = Map::new();
+        extra.insert("run_id".into(), run.id.into());
+        extra.insert("label".into(), run.label.clone().into());
+        let inputs: Map<String, Json> =
+            run.overrides.iter().map(|(k, v)| (k.clone(), serde_json::to_value(v).unwrap_or(Json::Null))).collect();
+        extra.insert("overrides".into(), inputs.into());
+        match result {
+            Ok(r) => {
+                extra.insert("status".into(), if r.summary.periodic { "ok" } else { "not-periodic" }.into());
+                write_cycle_csv(&dir.join("cycle.csv"), r).map_err(io)?;
+                write_summary_json(&dir.join("summary.json"), r, extra).map_err(io)?;
+            }
+            Err(msg) => {
+                extra.insert("status".into(), "failed".into());
+                extra.insert("error".into(), msg.clone().into());
+                let text = serde_json::to_string_pretty(&Json::Object(extra)).expect("json");
+                std::fs::write(dir.join("summary.json"), text + "\n").map_err(|e| io(e.into()))?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Runner for EngineRunner {
+    fn run(&self, run: &RunSpec) -> std::result::Result<Figures, String> {
+        let values = keys::read(KEYS, &self.base, &to_sets(&run.overrides)).map_err(|e| format!("{e:#}"))?;
+        let case = build(&values).map_err(|e| format!("{e:#}"))?;
+        let result = pfric_dynamics::cycle::run(&case.engine, &case.options, &mut Silent).map_err(|e| chain(&e));
+        self.keep(run, &result)?;
+        let result = result?;
+        Ok(figures_of(&summary_json(&result, Map::new()), &self.figures))
+    }
+}
+
+/// The progress bar: runs done/failed/total, ETA, the slowest run in flight.
+struct Bar {
+    bar: Option<ProgressBar>,
+}
+
+impl Bar {
+    fn show(&self, s: &Status) {
+        if let Some(b) = &self.bar {
+            b.set_position(s.done as u64);
+            let slow = s
+                .slowest
+                .as_ref()
+                .map(|(label, t)| format!(", slowest in flight: {label} {:.0} s", t.as_secs_f64()))
+                .unwrap_or_default();
+            b.set_message(format!("{} failed, {} running{slow}", s.failed, s.in_flight));
+        }
+    }
+}
+
+impl Observer for Bar {
+    fn begin(&mut self, s: &Status) {
+        if let Some(b) = &self.bar {
+            b.set_length(s.total as u64);
+            b.set_position(s.done as u64);
+            b.reset_eta();
+            if s.skipped > 0 {
+                b.println(format!("{} of {} runs already done; running the rest", s.skipped, s.total));
+            }
+        }
+    }
+    fn finished(&mut self, run: &RunSpec, outcome: &std::result::Result<Figures, String>, wall_s: f64, s: &Status) {
+        if let (Some(b), Err(e)) = (&self.bar, outcome) {
+            b.println(format!("run {} ({}) failed after {wall_s:.1} s: {e}", run.id, run.label));
+        }
+        self.show(s);
+    }
+    fn tick(&mut self, s: &Status) {
+        self.show(s);
+    }
+}
+
+/// The friction figures of the sensitivity table.
+pub fn friction_measure() -> Measure {
+    Measure {
+        total: "friction_work_j".into(),
+        parts: vec!["friction_work_hydro_j".into(), "friction_work_contact_j".into()],
+        unit: "J".into(),
+    }
+}
+
+/// Checks `--formats` (svg, png) and drops empty entries.
+fn picture_formats(formats: &[String]) -> Result<Vec<String>> {
+    let mut out: Vec<String> = Vec::new();
+    for f in formats.iter().map(|f| f.trim().trim_start_matches('.').to_ascii_lowercase()) {
+        match f.as_str() {
+            "" => {}
+            "svg" | "png" => {
+                if !out.contains(&f) {
+                    out.push(f)
+                }
+            }
+            other => bail!("--formats: unknown picture format `{other}`; expected svg or png"),
+        }
+    }
+    Ok(out)
+}
+
+/// Writes the sensitivity table and pictures of a complete one-at-a-time
+/// sweep into `dir`; returns the ranking lines to print.
+fn write_outputs(dir: &Path, manifest: &Manifest, table: &Table, formats: &[String]) -> Result<Vec<String>> {
+    if manifest.design != Design::OneAtATime {
+        return Ok(Vec::new());
+    }
+    let s = sensitivity(manifest, table, &friction_measure())?;
+    s.write(dir, &manifest.name)?;
+    let pictures = write_sensitivity_plots(dir, &s, formats)?;
+    let mut lines = vec![format!(
+        "  base case: {}",
+        s.base.total.map(|t| format!("friction work {t:.3} J per cycle")).unwrap_or_else(|| s.base.status.clone())
+    )];
+    for a in &s.axes {
+        let (first, last) = (a.steps.first(), a.steps.last());
+        let end = |x: Option<&pfric_sweep::Step>| {
+            x.map(|s| {
+                format!("{} {}", s.value, s.point.total.map(|t| format!("{t:.3} J")).unwrap_or(s.point.status.clone()))
+            })
+            .unwrap_or_default()
+        };
+        lines.push(format!(
+            "  {}. {:<24} effect {} ({} -> {})",
+            a.rank,
+            a.label,
+            a.effect_pct.map(|e| format!("{e:5.1} %")).unwrap_or_else(|| "    -".into()),
+            end(first),
+            end(last)
+        ));
+    }
+    lines.push(format!(
+        "  wrote sensitivity.csv, sensitivity.md{}",
+        if pictures.is_empty() { String::new() } else { format!(" and {} pictures", pictures.len()) }
+    ));
+    Ok(lines)
+}
+
+/// Runs `pfric sweep`.
+pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<()> {
+    if let Some(SweepAction::Merge(m)) = &args.action {
+        return run_merge(m, out);
+    }
+    let grid_path = args.grid.as_ref().context("a grid file is required")?;
+    let formats = picture_formats(&args.formats)?;
+    let shard = match &args.shard {
+        Some(s) => Shard::parse(s).map_err(anyhow::Error::msg)?,
+        None => Shard::ALL,
+    };
+    let jobs = match args.jobs {
+        Some(0) => bail!("--jobs 0: at least one job is needed"),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let grid = Grid::read(grid_path)?;
+    let keys = EngineKeys::new(&grid.base).with_context(|| format!("{}: the base case", grid_path.display()))?;
+    let plan = grid.plan(&keys)?;
+    let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&plan.name));
+    if args.check {
+        let in_shard = plan.runs.iter().filter(|r| shard.contains(r.id)).count();
+        writeln!(
+            out,
+            "{}: {} design on {}, {} runs{}, every run valid",
+            grid_path.display(),
+            plan.design.name(),
+            grid.base.display(),
+            plan.runs.len(),
+            if shard == Shard::ALL { String::new() } else { format!(" ({in_shard} in shard {shard})") }
+        )?;
+        for r in plan.runs.iter().filter(|r| shard.contains(r.id)) {
+            writeln!(out, "  {:>4}  {}", r.id, r.label)?;
+        }
+        return Ok(());
+    }
+    // Each run is single-threaded inside, so N jobs use N cores.
+    faer::set_global_parallelism(faer::Par::Seq);
+    let figures = figure_names();
+    let runner = EngineRunner {
+        base: grid.base.clone(),
+        figures: figures.clone(),
+        keep: args.keep_runs.then(|| dir.join("runs")),
+    };
+    let bar = (!args.quiet).then(|| {
+        let b = ProgressBar::new(0);
+        b.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} runs, {msg} (ETA {eta})",
+            )
+            .expect("static template")
+            .progress_chars("=> "),
+        );
+        b
+    });
+    let mut observer = Bar { bar };
+    let options = Options {
+        out_dir: dir.clone(),
+        jobs,
+        shard,
+        resume: args.resume,
+        tool: tool(),
+        files: (grid_path.clone(), grid.base.clone()),
+    };
+    let report = run_sweep(&plan, &figures, &runner, &mut observer, &options);
+    if let Some(b) = &observer.bar {
+        b.finish_and_clear();
+    }
+    let report = report?;
+    writeln!(out, "pfric sweep {}  ->  {}", grid_path.display(), dir.display())?;
+    writeln!(
+        out,
+        "  {} design, {} runs{}: {} run now ({} failed){}{}, {:.1} s with {jobs} jobs",
+        plan.design.name(),
+        report.total,
+        if shard == Shard::ALL { String::new() } else { format!(" in shard {shard} of {}", plan.runs.len()) },
+        report.ran,
+        report.failed,
+        if report.skipped > 0 { format!(", {} kept from before", report.skipped) } else { String::new() },
+        if report.repaired { ", a half-written last line dropped" } else { "" },
+        report.wall_s
+    )?;
+    let failed_total = (0..report.table.rows.len()).filter(|&r| report.table.get(r, "status") != "ok").count();
+    if failed_total > 0 {
+        writeln!(out, "  {failed_total} runs failed: their error is in sweep.csv; --resume runs them again")?;
+    }
+    if shard != Shard::ALL {
+        writeln!(out, "  shard {shard} done; join the shards' folders with `pfric sweep merge DIR...`")?;
+        return Ok(());
+    }
+    for line in write_outputs(&dir, &report.manifest, &report.table, &formats)? {
+        writeln!(out, "{line}")?;
+    }
+    Ok(())
+}
+
+/// Runs `pfric sweep merge`.
+fn run_merge(args: &MergeArgs, out: &mut dyn Write) -> Result<()> {
+    let formats = picture_formats(&args.formats)?;
+    let first = Manifest::read(args.dirs.first().context("name at least one sweep folder")?)?;
+    let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&first.name));
+    let (manifest, table, missing) = merge(&args.dirs, &dir)?;
+    writeln!(out, "pfric sweep merge  ->  {}", dir.display())?;
+    writeln!(
+        out,
+        "  {} rows from {} folders of grid {} ({} runs)",
+        table.rows.len(),
+        args.dirs.len(),
+        manifest.grid_file,
+        manifest.runs_total
+    )?;
+    if !missing.is_empty() {
+        let ids: Vec<String> = missing.iter().take(20).map(|i| i.to_string()).collect();
+        writeln!(
+            out,
+            "  {} runs are in no folder (ids {}{}); the sensitivity table needs them all",
+            missing.len(),
+            ids.join(", "),
+            if missing.len() > 20 { ", ..." } else { "" }
+        )?;
+        return Ok(());
+    }
+    for line in write_outputs(&dir, &manifest, &table, &formats)? {
+        writeln!(out, "{line}")?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn figure_columns_are_the_scalars_of_summary_json() {
+        let names = figure_names();
+        for key in ["friction_work_j", "friction_work_hydro_j", "friction_work_contact_j", "fmep_kpa", "periodic"] {
+            assert!(names.iter().any(|n| n == key), "{key} missing from {names:?}");
+        }
+        assert!(!names.iter().any(|n| n == "cycle_changes_um"));
+        assert_eq!(names[..3], ["friction_work_j", "friction_work_hydro_j", "friction_work_contact_j"]);
+    }
+
+    #[test]
+    fn set_text_reads_back_as_the_same_value() {
+        for v in [Value::Float(0.1), Value::Float(20.0), Value::Integer(6), Value::String("SAE-20".into())] {
+            assert_eq!(keys::parse_set_value(&set_text(&v)), v);
+        }
+    }
+}
