@@ -6,9 +6,12 @@
 //!     cargo bench -p pfric-cli --bench sweep
 //!
 //! The runs use the case's film grid with `solver.max_cycles = 3` and a rigid
-//! skirt (about 1.5-2 s a run alone), so one measurement takes about half a
+//! skirt (about 2 s a run alone), so one measurement takes about half a
 //! minute with one job. The wall time of a sweep is measured around the
 //! `pfric` process: it includes validating the grid and writing the outputs.
+//! Each sweep's line also says how much CPU it got: on a machine busy with
+//! other work a sweep gets less than its N cores and the efficiency measured
+//! drops for reasons that are not the sweep's.
 
 use std::path::Path;
 use std::process::Command;
@@ -28,9 +31,23 @@ fn grid(dir: &Path) -> std::path::PathBuf {
     path
 }
 
-/// Wall time of one whole sweep with `jobs`, and the sum of its runs' wall times.
-fn sweep(grid: &Path, out: &Path, jobs: usize) -> (f64, f64) {
+/// CPU time (user + system, s) of this process's finished children, from
+/// /proc/self/stat (Linux; `None` elsewhere). /proc reports it in ticks of
+/// 1/100 s.
+fn children_cpu_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the command name in parentheses start at field 3 (state);
+    // cutime and cstime are fields 16 and 17.
+    let rest: Vec<&str> = stat[stat.rfind(')')? + 1..].split_whitespace().collect();
+    let ticks = |field: usize| rest.get(field - 3).and_then(|t| t.parse::<f64>().ok());
+    Some((ticks(16)? + ticks(17)?) / 100.0)
+}
+
+/// One sweep with `jobs`: its wall time, the sum of its runs' wall times, and
+/// the CPU time the `pfric` process got (if known).
+fn sweep(grid: &Path, out: &Path, jobs: usize) -> (f64, f64, Option<f64>) {
     let _ = std::fs::remove_dir_all(out);
+    let cpu0 = children_cpu_s();
     let t0 = Instant::now();
     let o = Command::new(env!("CARGO_BIN_EXE_pfric"))
         .arg("sweep")
@@ -41,12 +58,13 @@ fn sweep(grid: &Path, out: &Path, jobs: usize) -> (f64, f64) {
         .output()
         .unwrap();
     let wall = t0.elapsed().as_secs_f64();
+    let cpu = children_cpu_s().zip(cpu0).map(|(b, a)| b - a);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let mut rdr = csv::Reader::from_path(out.join("sweep.csv")).unwrap();
     let col = rdr.headers().unwrap().iter().position(|h| h == "wall_s").unwrap();
     let runs: Vec<f64> = rdr.records().map(|r| r.unwrap()[col].parse().unwrap()).collect();
     assert_eq!(runs.len(), 16);
-    (wall, runs.iter().sum())
+    (wall, runs.iter().sum(), cpu)
 }
 
 fn median(mut x: Vec<f64>) -> f64 {
@@ -68,8 +86,15 @@ fn main() {
         let mut walls = Vec::new();
         let mut run_sums = Vec::new();
         for i in 0..repeats {
-            let (wall, runs) = sweep(&g, &dir.path().join(format!("out{jobs}_{i}")), jobs);
-            println!("sweep/16 runs/jobs {jobs}: {wall:.2} s (runs' own wall times sum to {runs:.2} s)");
+            let (wall, runs, cpu) = sweep(&g, &dir.path().join(format!("out{jobs}_{i}")), jobs);
+            // Below 100 % the machine was busy with other work: the sweep
+            // did not get its `jobs` cores.
+            let share =
+                cpu.map(|c| format!(", CPU {c:.1} s = {:.0} % of {jobs} cores", 100.0 * c / (wall * jobs as f64)));
+            println!(
+                "sweep/16 runs/jobs {jobs}: {wall:.2} s (runs' own wall times sum to {runs:.2} s{})",
+                share.unwrap_or_default()
+            );
             walls.push(wall);
             run_sums.push(runs);
         }

@@ -89,7 +89,7 @@ fn a_failing_run_does_not_stop_the_sweep_and_jobs_do_not_change_results() {
     let mut results = Vec::new();
     for jobs in ["1", "2"] {
         let out = dir.path().join(format!("jobs{jobs}"));
-        let text = ok(&sweep(&g, &out, &["--jobs", jobs]));
+        let text = ok(&sweep(&g, &out, &["--jobs", jobs, "--keep-runs"]));
         assert!(text.contains("3 runs: 3 run now (1 failed)"), "{text}");
         results.push(rows(&out));
     }
@@ -106,6 +106,17 @@ fn a_failing_run_does_not_stop_the_sweep_and_jobs_do_not_change_results() {
     assert_eq!(cell(header, &rows[2], "status"), "failed");
     assert!(cell(header, &rows[2], "error").contains("did not converge"), "{:?}", rows[2]);
     assert_eq!(cell(header, &rows[2], "friction_work_j"), "");
+    // --keep-runs: each run's own outputs, as pfric cycle writes them.
+    let runs = dir.path().join("jobs2/runs");
+    assert_eq!(std::fs::read_to_string(runs.join("1/cycle.csv")).unwrap().lines().count(), 722);
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(runs.join("1/summary.json")).unwrap()).unwrap();
+    assert_eq!(s["overrides"]["skirt.clearance_um"], 80.0);
+    assert_eq!(s["friction_work_j"].as_f64().unwrap().to_string(), cell(header, &rows[1], "friction_work_j"));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(runs.join("2/summary.json")).unwrap()).unwrap();
+    assert_eq!(s["status"], "failed");
+    assert_eq!(s["error"].as_str().unwrap(), cell(header, &rows[2], "error"));
 }
 
 #[test]
