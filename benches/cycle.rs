@@ -1,29 +1,60 @@
 //! One periodic engine run (three to four cycles from a centred piston) of
 //! the reference engine (`pfric_dynamics::reference`, 14 x 7 film nodes per
-//! side, rigid skirt), on one core. The film solves, factorisations and
-//! integrator steps of the run are printed once.
+//! side), on one core: with a rigid skirt, and with the built-in shell
+//! compliance under each coupling (`newton`, `fixed-point`), whose time
+//! ratio is the figure of merit of Ch. 5. The film solves, factorisations,
+//! coupling Jacobians and integrator steps of each run are printed once.
 //!
 //! Run: `cargo bench -p pfric-dynamics --bench cycle`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use pfric_dynamics::cycle::{run, CycleOptions, Silent};
+use pfric_dynamics::compliance::{SkirtGrid, SkirtShell};
+use pfric_dynamics::cycle::{run, Coupling, CycleOptions, EngineCase, Silent};
 use pfric_dynamics::reference::waukesha_like;
 
+fn compliant(coupling: Coupling) -> EngineCase {
+    let mut c = waukesha_like();
+    let grid = SkirtGrid::new(
+        c.film.axial_nodes,
+        c.film.circumferential_nodes,
+        c.skirt.scaled_length(),
+        c.skirt.radius * c.skirt.scaled_arc(),
+    )
+    .expect("reference grid");
+    let m = SkirtShell::aluminium(c.skirt.radius, 5e-3).compliance(&grid).expect("reference shell");
+    c.compliance = [Some(m.clone()), Some(m)];
+    c.coupling = coupling;
+    c
+}
+
 fn cycle(c: &mut Criterion) {
-    let case = waukesha_like();
     let options = CycleOptions { max_cycles: 6, ..Default::default() };
-    let r = run(&case, &options, &mut Silent).unwrap();
-    eprintln!(
-        "reference engine: periodic after {} cycles, {:.3} J per cycle; {} film solves, {} factorisations, {} BDF steps",
-        r.summary.cycles_to_periodic,
-        r.summary.friction_work,
-        r.counters.reynolds_solves,
-        r.counters.factorizations,
-        r.counters.bdf_steps
-    );
+    let cases = [
+        ("rigid", waukesha_like()),
+        ("compliant-newton", compliant(Coupling::Newton { tolerance: 1e-8, max_iterations: 200 })),
+        (
+            "compliant-fixed-point",
+            compliant(Coupling::FixedPoint { relaxation: 0.5, tolerance: 1e-8, max_iterations: 200 }),
+        ),
+    ];
     let mut group = c.benchmark_group("cycle");
     group.sample_size(10);
-    group.bench_function("reference-engine-periodic", |b| b.iter(|| run(&case, &options, &mut Silent).unwrap()));
+    for (name, case) in &cases {
+        let r = run(case, &options, &mut Silent).expect("reference engine runs");
+        eprintln!(
+            "{name}: periodic after {} cycles, {:.3} J per cycle; {} film solves, {} factorisations, {} coupling \
+             Jacobians, {} BDF steps",
+            r.summary.cycles_to_periodic,
+            r.summary.friction_work,
+            r.counters.reynolds_solves,
+            r.counters.factorizations,
+            r.counters.coupling_jacobians,
+            r.counters.bdf_steps
+        );
+        let id =
+            if *name == "rigid" { "reference-engine-periodic".to_string() } else { format!("reference-engine-{name}") };
+        group.bench_function(id, |b| b.iter(|| run(case, &options, &mut Silent).expect("reference engine runs")));
+    }
     group.finish();
 }
 

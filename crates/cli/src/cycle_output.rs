@@ -158,8 +158,8 @@ fn json_number(v: f64) -> Value {
 /// nothing to compare with), `output_rows`, `snapshots`, and the counters
 /// `reynolds_solves`, `factorizations`, `film_newton_iterations`,
 /// `bdf_steps`, `bdf_rejected_steps`, `rhs_evaluations`, `jacobians`,
-/// `coupling_iterations`, `coupling_jacobians`, `coupling_stalls` (totals
-/// over the run), and
+/// `coupling_iterations`, `coupling_jacobians`, `coupling_stalls`,
+/// `coupling_levenberg` (totals over the run), and
 /// `reynolds_solves_per_cycle`, `factorizations_per_cycle`,
 /// `bdf_steps_per_cycle` (totals over the cycles run).
 pub fn summary_json(result: &CycleResult, extra: Map<String, Value>) -> Value {
@@ -204,6 +204,7 @@ pub fn summary_json(result: &CycleResult, extra: Map<String, Value>) -> Value {
         ("coupling_iterations", c.coupling_iterations),
         ("coupling_jacobians", c.coupling_jacobians),
         ("coupling_stalls", c.coupling_stalls),
+        ("coupling_levenberg", c.coupling_levenberg),
     ];
     for (key, n) in counts {
         m.insert(key.to_string(), Value::from(n));
@@ -937,6 +938,7 @@ mod tests {
             coupling_iterations: 5,
             coupling_jacobians: 2,
             coupling_stalls: 1,
+            coupling_levenberg: 3,
         };
         CycleResult {
             rows,
@@ -1049,6 +1051,7 @@ mod tests {
             "coupling_iterations",
             "coupling_jacobians",
             "coupling_stalls",
+            "coupling_levenberg",
             "cycle_changes_um",
             "wall_s",
             "case",
@@ -1084,6 +1087,7 @@ mod tests {
         assert_eq!(json["coupling_iterations"], 5);
         assert_eq!(json["coupling_jacobians"], 2);
         assert_eq!(json["coupling_stalls"], 1);
+        assert_eq!(json["coupling_levenberg"], 3);
         assert_eq!(json["output_rows"], 73);
         assert_eq!(json["snapshots"], 2);
         let changes = json["cycle_changes_um"].as_array().unwrap();

@@ -121,6 +121,12 @@ const NEWTON_MIN_DAMPING: f64 = 1.0 / 64.0;
 /// residual) is accepted if its residual is within this factor of the
 /// tolerance, and counted in [`CycleCounters::coupling_stalls`].
 const NEWTON_STALL_FACTOR: f64 = 10.0;
+/// First Levenberg-Marquardt shift of a stalled Newton coupling (then x4 on
+/// every further stall, /4 on every full step that lowers the residual).
+const NEWTON_MIN_LEVENBERG: f64 = 0.25;
+/// Largest shift: beyond it the step is nearly the fixed-point one, which
+/// diverges where the skirt presses on the liner.
+const NEWTON_MAX_LEVENBERG: f64 = 16.0;
 /// Gap below which the Newton coupling's step limiter measures the closing
 /// against this value instead, m (a gap at or below zero, where wavy crests
 /// touch, may still close by this much).
@@ -133,7 +139,10 @@ const NEWTON_GAP_FLOOR: f64 = 0.1e-6;
 /// positive operator: well conditioned however stiff the contact, where the
 /// fixed-point iteration's contraction factor `|C (S + D)|` exceeds one.
 struct NewtonJacobian {
+    matrix: faer::Mat<f64>,
     lu: faer::linalg::solvers::PartialPivLu<f64>,
+    /// `J + mu I`, factorised, for the last `mu > 0` asked for.
+    shifted: Option<(f64, faer::linalg::solvers::PartialPivLu<f64>)>,
     n: usize,
 }
 
@@ -149,13 +158,30 @@ impl NewtonJacobian {
         }
         let mut j = Mat::<f64>::identity(n, n);
         matmul(j.as_mut(), Accum::Add, c, m.as_ref(), -1.0, Par::Seq);
-        Self { lu: j.partial_piv_lu(), n }
+        Self { lu: j.partial_piv_lu(), matrix: j, shifted: None, n }
     }
 
-    /// Overwrites `rhs` with `J^-1 rhs`.
-    fn solve(&self, rhs: &mut [f64]) {
+    /// Overwrites `rhs` with the step `(J + mu I)^-1 (1 + mu) rhs`: Newton's
+    /// for `mu = 0`, tending to the plain fixed-point step `rhs` as `mu`
+    /// grows (Levenberg-Marquardt's interpolation, for where Newton's steps
+    /// stall). A new `mu` costs one dense factorisation.
+    fn solve(&mut self, mu: f64, rhs: &mut [f64]) {
         use faer::linalg::solvers::Solve;
-        self.lu.solve_in_place(faer::MatMut::from_column_major_slice_mut(rhs, self.n, 1));
+        let x = faer::MatMut::from_column_major_slice_mut(rhs, self.n, 1);
+        if mu == 0.0 {
+            self.lu.solve_in_place(x);
+            return;
+        }
+        if self.shifted.as_ref().is_none_or(|(m, _)| *m != mu) {
+            let mut a = self.matrix.clone();
+            for k in 0..self.n {
+                a[(k, k)] += mu;
+            }
+            self.shifted = Some((mu, a.partial_piv_lu()));
+        }
+        let (_, lu) = self.shifted.as_ref().expect("set above");
+        lu.solve_in_place(x);
+        rhs.iter_mut().for_each(|v| *v *= 1.0 + mu);
     }
 }
 
@@ -413,6 +439,10 @@ pub struct CycleCounters {
     /// the discrete film's pressure jumps as nodes switch between full and
     /// ruptured and no deformation meets the tolerance).
     pub coupling_stalls: usize,
+    /// Newton coupling steps that had to lean towards the fixed-point
+    /// direction (a Levenberg-Marquardt shift), after a full backtracking
+    /// found no lower residual along Newton's.
+    pub coupling_levenberg: usize,
 }
 
 /// Everything a run produces.
@@ -703,6 +733,7 @@ impl<'a> SkirtOde<'a> {
             let mut change = 0.0;
             let mut previous_change = f64::INFINITY;
             let mut damping = 1.0;
+            let mut levenberg = 0.0;
             let mut omega = match case.coupling {
                 Coupling::FixedPoint { relaxation, .. } => relaxation,
                 _ => 1.0,
@@ -814,6 +845,9 @@ impl<'a> SkirtOde<'a> {
                             }
                             continue;
                         }
+                        if decreased && damping == 1.0 {
+                            levenberg = if levenberg > 4.0 * NEWTON_MIN_LEVENBERG { 0.25 * levenberg } else { 0.0 };
+                        }
                         if !decreased && change <= NEWTON_STALL_FACTOR * tolerance {
                             // Even a 1/64 step does not lower the residual:
                             // the film's discrete solution jumps here (a node
@@ -825,6 +859,12 @@ impl<'a> SkirtOde<'a> {
                             self.counters.coupling_stalls += 1;
                             converged = true;
                             break;
+                        }
+                        if !decreased {
+                            // Newton's direction leads nowhere from here:
+                            // lean towards the fixed-point direction.
+                            levenberg = (4.0 * levenberg).clamp(NEWTON_MIN_LEVENBERG, NEWTON_MAX_LEVENBERG);
+                            self.counters.coupling_levenberg += 1;
                         }
                         // The Jacobian is kept across iterations and
                         // evaluations (a chord method) and rebuilt here, at
@@ -840,9 +880,9 @@ impl<'a> SkirtOde<'a> {
                             self.counters.coupling_jacobians += 1;
                             side.newton = Some(NewtonJacobian::new(c, &side.sensitivity, &side.contact_slope));
                         }
-                        let jac = side.newton.as_ref().expect("built above");
+                        let jac = side.newton.as_mut().expect("built above");
                         // Step: J d = G, with J = I - C (dp/dh + dp_c/dh).
-                        jac.solve(&mut side.elastic_new);
+                        jac.solve(levenberg, &mut side.elastic_new);
                         // A step may not close any node's gap by more than
                         // half of what it is (Eq. 5.31's dh/h applied to the
                         // coupling iterate: the film is linearised in h, and
