@@ -607,7 +607,10 @@ mod tests {
 
     /// A validator over a small made-up registry: real keys with ranges and a
     /// text key with choices.
-    struct Keys(BTreeMap<&'static str, (Value, Option<(f64, f64)>)>);
+    /// Base value and accepted range of each key.
+    type Registry = BTreeMap<&'static str, (Value, Option<(f64, f64)>)>;
+
+    struct Keys(Registry);
 
     fn keys() -> Keys {
         let mut m = BTreeMap::new();
@@ -748,8 +751,8 @@ mod tests {
         let e = msg(format!("{ooat}[[point]]\na.x = 1.0\n"));
         assert!(e.contains("[[point]]"), "{e}");
         let e = msg(format!(
-            "{HEAD}design = \"full-factorial\"\nmax_runs = 100\n{}",
-            "[[axis]]\nkey = \"a.x\"\nfrom = 1.0\nto = 2.0\nsteps = 1000\n".repeat(1)
+            "{HEAD}design = \"full-factorial\"\nmax_runs = 100\n\
+             [[axis]]\nkey = \"a.x\"\nfrom = 1.0\nto = 2.0\nsteps = 1000\n"
         ));
         assert!(e.contains("1000 runs"), "{e}");
         let e = msg(format!("{ooat}[[axis]]\nkey = \"a.n\"\nfrom = 1\nto = 3\nsteps = 5\n"));
