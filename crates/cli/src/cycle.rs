@@ -121,26 +121,11 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
             let mut failed = serde_json::Map::new();
             failed.insert("status".into(), "failed".into());
             // The whole chain, down to the film or coupling that failed.
-            let mut chain = e.to_string();
-            let mut source = std::error::Error::source(&e);
-            while let Some(cause) = source {
-                let text = cause.to_string();
-                if !chain.ends_with(&text) {
-                    chain.push_str(": ");
-                    chain.push_str(&text);
-                }
-                source = cause.source();
-            }
-            failed.insert("error".into(), chain.into());
+            failed.insert("error".into(), error_chain(&e).into());
             if let pfric_dynamics::cycle::CycleError::Integrator { cycle, partial_rows, .. } = &e {
                 if !partial_rows.is_empty() {
-                    let partial = pfric_dynamics::cycle::CycleResult {
-                        rows: partial_rows.clone(),
-                        summary: Default::default(),
-                        snapshots: Vec::new(),
-                        counters: Default::default(),
-                        cycle_changes: Vec::new(),
-                    };
+                    let partial =
+                        pfric_dynamics::cycle::CycleResult { rows: partial_rows.clone(), ..Default::default() };
                     write_cycle_csv(&dir.join("cycle.csv"), &partial)?;
                     failed.insert("incomplete_rows".into(), partial_rows.len().into());
                     failed.insert("incomplete_cycle".into(), (*cycle).into());
@@ -206,6 +191,22 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
     )?;
     writeln!(out, "  wrote cycle.csv, summary.json, {} snapshot files, {} pictures", snaps.len(), pictures.len())?;
     Ok(())
+}
+
+/// An error and its causes, each once, joined by `: ` (as summary.json and
+/// sweep.csv record a failure).
+pub fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut text = e.to_string();
+    let mut source = e.source();
+    while let Some(cause) = source {
+        let t = cause.to_string();
+        if !text.ends_with(&t) {
+            text.push_str(": ");
+            text.push_str(&t);
+        }
+        source = cause.source();
+    }
+    text
 }
 
 /// `pfric case-reference`: prints docs/case-reference.md.

@@ -146,21 +146,6 @@ impl CaseKeys for EngineKeys {
     }
 }
 
-/// An error and its causes, each once (as summary.json records them).
-fn chain(e: &dyn std::error::Error) -> String {
-    let mut text = e.to_string();
-    let mut source = e.source();
-    while let Some(cause) = source {
-        let t = cause.to_string();
-        if !text.ends_with(&t) {
-            text.push_str(": ");
-            text.push_str(&t);
-        }
-        source = cause.source();
-    }
-    text
-}
-
 /// Figures that lead the figure columns, in this order.
 const LEAD_FIGURES: [&str; 9] = [
     "friction_work_j",
@@ -177,14 +162,7 @@ const LEAD_FIGURES: [&str; 9] = [
 /// The figure columns: every scalar of summary.json, the friction figures
 /// first, then the others in alphabetical order.
 fn figure_names() -> Vec<String> {
-    let empty = CycleResult {
-        rows: Vec::new(),
-        summary: Default::default(),
-        snapshots: Vec::new(),
-        counters: Default::default(),
-        cycle_changes: Vec::new(),
-    };
-    match summary_json(&empty, Map::new()) {
+    match summary_json(&CycleResult::default(), Map::new()) {
         Json::Object(m) => {
             let mut names: Vec<String> =
                 m.into_iter().filter(|(_, v)| !(v.is_array() || v.is_object())).map(|(k, _)| k).collect();
@@ -251,7 +229,8 @@ impl Runner for EngineRunner {
     fn run(&self, run: &RunSpec) -> std::result::Result<Figures, String> {
         let values = keys::read(KEYS, &self.base, &to_sets(&run.overrides)).map_err(|e| format!("{e:#}"))?;
         let case = build(&values).map_err(|e| format!("{e:#}"))?;
-        let result = pfric_dynamics::cycle::run(&case.engine, &case.options, &mut Silent).map_err(|e| chain(&e));
+        let result = pfric_dynamics::cycle::run(&case.engine, &case.options, &mut Silent)
+            .map_err(|e| crate::cycle::error_chain(&e));
         self.keep(run, &result)?;
         let result = result?;
         Ok(figures_of(&summary_json(&result, Map::new()), &self.figures))

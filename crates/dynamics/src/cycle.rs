@@ -445,8 +445,9 @@ pub struct CycleCounters {
     pub coupling_levenberg: usize,
 }
 
-/// Everything a run produces.
-#[derive(Clone, Debug)]
+/// Everything a run produces (the default is an empty result, e.g. to list
+/// the figures a summary holds).
+#[derive(Clone, Debug, Default)]
 pub struct CycleResult {
     /// Rows of the last cycle.
     pub rows: Vec<CycleRow>,
@@ -483,7 +484,7 @@ pub enum CycleError {
     #[error(transparent)]
     Input(#[from] DynamicsError),
     /// The integrator failed (with the crank angle and cycle).
-    #[error("cycle {cycle}, crank angle {ca_deg:.2} deg: {source}")]
+    #[error("cycle {cycle}, crank angle {ca_deg:.2} deg")]
     Integrator {
         /// Cycle, 1-based.
         cycle: usize,
