@@ -510,8 +510,6 @@ struct SideState {
     rate: Vec<f64>,
     elastic: Vec<f64>,
     elastic_new: Vec<f64>,
-    /// The deformation of the last converged coupling, m.
-    elastic_converged: Vec<f64>,
     residual_prev: Vec<f64>,
     thermal_gap: Vec<f64>,
     mu: Vec<f64>,
@@ -637,7 +635,6 @@ impl<'a> SkirtOde<'a> {
                 rate: vec![0.0; n],
                 elastic: vec![0.0; n],
                 elastic_new: vec![0.0; n],
-                elastic_converged: vec![0.0; n],
                 residual_prev: vec![0.0; n],
                 thermal_gap: vec![0.0; n],
                 mu: vec![0.0; n],
@@ -910,11 +907,6 @@ impl<'a> SkirtOde<'a> {
                 }
             }
             if !converged {
-                // The next evaluation (the integrator retries a shorter
-                // step) starts from the last converged deformation, not from
-                // this one's failed iterate, with a fresh Jacobian.
-                side.elastic.copy_from_slice(&side.elastic_converged);
-                side.newton = None;
                 let (coupling, advice) = match case.coupling {
                     Coupling::FixedPoint { .. } => (
                         "fixed-point",
@@ -936,9 +928,6 @@ impl<'a> SkirtOde<'a> {
                     coupling,
                     advice,
                 });
-            }
-            if coupled {
-                side.elastic_converged.copy_from_slice(&side.elastic);
             }
             // Resultants: film normal force, contact force, shear and friction.
             let ev = &mut evals[si];
