@@ -14,6 +14,7 @@ mod input;
 mod keys;
 mod oil;
 mod plot;
+mod report;
 mod sweep;
 mod sweep_plot;
 
@@ -36,6 +37,8 @@ enum Command {
     Oil(oil::OilArgs),
     /// Run a grid of cases across cores (docs/sweep.md); `sweep merge` joins shards.
     Sweep(sweep::SweepArgs),
+    /// Tables and pictures of the validation report from sweep outputs (docs/validation.md).
+    Report(report::ReportArgs),
 }
 
 fn main() -> ExitCode {
@@ -48,6 +51,7 @@ fn main() -> ExitCode {
         Command::Film(args) => film::run(args, &mut out),
         Command::Oil(args) => oil::run(args, &mut out),
         Command::Sweep(args) => sweep::run(args, &mut out),
+        Command::Report(args) => report::run(args, &mut out),
     };
     let _ = out.flush();
     match result {

@@ -1,0 +1,504 @@
+//! `pfric report DIR... [--out DIR]`: the tables and pictures of the
+//! validation report (docs/validation.md) from sweep outputs.
+//!
+//! Each DIR is a sweep output folder (`sweep.json` and `sweep.csv`, as
+//! `pfric sweep` writes them) or a folder whose sub-folders are. Per sweep the
+//! report writes, into `--out`:
+//!
+//! * a section of `tables.md`: one row per run (friction work total,
+//!   hydrodynamic, contact, thrust, anti-thrust, minimum gap and its crank
+//!   angle, largest dh/h per step, slap energy, periodic, status) and the
+//!   errors of failed runs;
+//! * `<sweep>.svg` (and/or `.png`): friction work against the swept value,
+//!   its split, and the minimum gap (not for a `points` design);
+//! * `<sweep>_cycle.svg` when the sweep kept its runs (`--keep-runs`): the
+//!   thrust side's minimum gap and wetted area against crank angle, one line
+//!   per run (the thesis's Figs. 4.4-4.6 style).
+//!
+//! The tables depend only on the sweep.csv / sweep.json contents: sweeps are
+//! sorted by name, rows by run id, numbers printed with fixed decimals, and
+//! no time or wall time is written, so the same inputs give the same bytes.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use pfric_dynamics::lubricant::OilLibrary;
+use serde::Deserialize;
+
+use crate::plot::{render, LineChart, Series};
+
+/// Arguments of `pfric report`.
+#[derive(clap::Args, Debug)]
+pub struct ReportArgs {
+    /// Sweep output folders (with sweep.json and sweep.csv), or folders holding them.
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// Folder for tables.md and the pictures.
+    #[arg(long, value_name = "DIR", default_value = "docs/validation")]
+    pub out: PathBuf,
+    /// Picture formats, comma separated (svg, png; empty: tables only).
+    #[arg(long, value_name = "FMT,...", value_delimiter = ',', default_value = "svg")]
+    pub formats: Vec<String>,
+}
+
+#[derive(Debug, Deserialize)]
+struct ManifestAxis {
+    key: String,
+    label: String,
+}
+
+#[derive(Debug, Deserialize)]
+struct ManifestRun {
+    id: usize,
+    axis: Option<usize>,
+}
+
+#[derive(Debug, Deserialize)]
+struct Manifest {
+    name: String,
+    design: String,
+    axes: Vec<ManifestAxis>,
+    runs: Vec<ManifestRun>,
+}
+
+/// One row of sweep.csv, by column name.
+#[derive(Debug, Clone)]
+struct Row {
+    run_id: usize,
+    cells: BTreeMap<String, String>,
+}
+
+impl Row {
+    fn text(&self, col: &str) -> &str {
+        self.cells.get(col).map(String::as_str).unwrap_or("")
+    }
+    fn num(&self, col: &str) -> Option<f64> {
+        self.text(col).trim().parse::<f64>().ok().filter(|v| v.is_finite())
+    }
+    fn ok(&self) -> bool {
+        self.text("status") == "ok"
+    }
+}
+
+/// One sweep's outputs.
+#[derive(Debug)]
+struct Study {
+    dir: PathBuf,
+    manifest: Manifest,
+    rows: Vec<Row>,
+}
+
+/// The figures every row of the tables shows: column, header, decimals.
+const FIGURES: &[(&str, &str, usize)] = &[
+    ("friction_work_j", "W total (J)", 3),
+    ("friction_work_hydro_j", "W hydro (J)", 3),
+    ("friction_work_contact_j", "W contact (J)", 4),
+    ("friction_work_thrust_j", "W thrust (J)", 3),
+    ("friction_work_antithrust_j", "W anti-thrust (J)", 3),
+    ("min_gap_um", "min gap (um)", 2),
+    ("min_gap_ca_deg", "at (deg)", 0),
+    ("max_dh_over_h", "max dh/h", 4),
+    ("slap_energy_j", "slap (J)", 4),
+];
+
+fn fixed(v: Option<f64>, decimals: usize) -> String {
+    match v {
+        // -0.000 and 0.000 print the same.
+        Some(x) => {
+            let s = format!("{x:.decimals$}");
+            if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') {
+                s[1..].to_string()
+            } else {
+                s
+            }
+        }
+        None => "-".into(),
+    }
+}
+
+fn read_study(dir: &Path) -> Result<Study> {
+    let json_path = dir.join("sweep.json");
+    let text = std::fs::read_to_string(&json_path).with_context(|| format!("reading {}", json_path.display()))?;
+    let manifest: Manifest =
+        serde_json::from_str(&text).with_context(|| format!("{}: not a pfric sweep manifest", json_path.display()))?;
+    let csv_path = dir.join("sweep.csv");
+    let mut reader = csv::Reader::from_path(&csv_path).with_context(|| format!("reading {}", csv_path.display()))?;
+    let headers = reader.headers().with_context(|| format!("{}: no header line", csv_path.display()))?.clone();
+    for need in ["run_id", "label", "status", "error"] {
+        if !headers.iter().any(|h| h == need) {
+            bail!("{}: no `{need}` column (is this a pfric sweep.csv?)", csv_path.display());
+        }
+    }
+    let mut rows = Vec::new();
+    for (line, record) in reader.records().enumerate() {
+        let record = record.with_context(|| format!("{}: row {}", csv_path.display(), line + 1))?;
+        let cells: BTreeMap<String, String> =
+            headers.iter().zip(record.iter()).map(|(h, v)| (h.to_string(), v.to_string())).collect();
+        let run_id = cells["run_id"].parse::<usize>().with_context(|| {
+            format!("{}: row {}: run_id `{}` is not a number", csv_path.display(), line + 1, cells["run_id"])
+        })?;
+        rows.push(Row { run_id, cells });
+    }
+    if rows.is_empty() {
+        bail!("{}: no runs", csv_path.display());
+    }
+    rows.sort_by_key(|r| r.run_id);
+    if rows.windows(2).any(|w| w[0].run_id == w[1].run_id) {
+        bail!("{}: a run id appears twice", csv_path.display());
+    }
+    Ok(Study { dir: dir.to_path_buf(), manifest, rows })
+}
+
+/// The sweep folders named by `dirs`: each itself, or its sub-folders with a sweep.json.
+fn find_studies(dirs: &[PathBuf]) -> Result<Vec<Study>> {
+    let mut found: Vec<PathBuf> = Vec::new();
+    for d in dirs {
+        if !d.is_dir() {
+            bail!("{}: not a folder", d.display());
+        }
+        if d.join("sweep.json").is_file() {
+            found.push(d.clone());
+            continue;
+        }
+        let mut subs: Vec<PathBuf> = std::fs::read_dir(d)
+            .with_context(|| format!("listing {}", d.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.join("sweep.json").is_file())
+            .collect();
+        if subs.is_empty() {
+            bail!("{}: neither a sweep output folder (sweep.json, sweep.csv) nor a folder of them", d.display());
+        }
+        subs.sort();
+        found.extend(subs);
+    }
+    let mut studies = found.iter().map(|d| read_study(d)).collect::<Result<Vec<_>>>()?;
+    studies.sort_by(|a, b| a.manifest.name.cmp(&b.manifest.name));
+    if let Some(w) = studies.windows(2).find(|w| w[0].manifest.name == w[1].manifest.name) {
+        bail!("two sweeps named `{}`: {} and {}", w[0].manifest.name, w[0].dir.display(), w[1].dir.display());
+    }
+    Ok(studies)
+}
+
+/// The x value of a run on an axis: a percent-of-base axis by its percent
+/// (from the label, `ovality=88%`), an oil grade by its viscosity at 100 C,
+/// a number as it is. None for a value with no number.
+fn axis_x(row: &Row, axis: &ManifestAxis, oils: &OilLibrary) -> Option<f64> {
+    let prefix = format!("{}=", axis.label);
+    let from_label =
+        row.text("label").split(", ").find_map(|part| part.strip_prefix(prefix.as_str())).map(str::to_string);
+    if let Some(p) = from_label.as_deref().and_then(|v| v.strip_suffix('%')) {
+        return p.parse().ok();
+    }
+    let value = row.text(&axis.key);
+    if let Ok(v) = value.parse::<f64>() {
+        return Some(v);
+    }
+    if axis.key == "oil.grade" {
+        return oils.get(value).ok().and_then(|o| o.kinematic_viscosity_cst(100.0).ok());
+    }
+    None
+}
+
+fn axis_x_label(study: &Study, axis: &ManifestAxis) -> String {
+    if study
+        .rows
+        .iter()
+        .any(|r| r.text("label").contains(&format!("{}=", axis.label)) && r.text("label").ends_with('%'))
+    {
+        format!("{} (% of base)", axis.label)
+    } else if axis.key == "oil.grade" {
+        "oil grade: viscosity at 100 C (cSt)".into()
+    } else {
+        format!("{} ({})", axis.label, axis.key)
+    }
+}
+
+fn failed_note(rows: &[&Row]) -> String {
+    let failed: Vec<String> = rows.iter().filter(|r| !r.ok()).map(|r| r.run_id.to_string()).collect();
+    if failed.is_empty() {
+        String::new()
+    } else {
+        format!(" (failed, not drawn: run {})", failed.join(", "))
+    }
+}
+
+fn split_chart(title: String, x_label: String, points: &[(f64, &Row)]) -> LineChart {
+    let line = |label: &str, col: &str| Series {
+        label: label.into(),
+        points: points.iter().filter_map(|(x, r)| r.num(col).filter(|_| r.ok()).map(|y| (*x, y))).collect(),
+    };
+    LineChart {
+        title,
+        x_label,
+        y_label: "friction work per cycle (J)".into(),
+        series: vec![
+            line("total", "friction_work_j"),
+            line("hydrodynamic", "friction_work_hydro_j"),
+            line("contact", "friction_work_contact_j"),
+        ],
+        ..LineChart::default()
+    }
+}
+
+fn gap_chart(x_label: String, groups: &[(String, Vec<(f64, &Row)>)]) -> LineChart {
+    LineChart {
+        title: "Smallest film gap of the cycle".into(),
+        x_label,
+        y_label: "minimum gap (um)".into(),
+        series: groups
+            .iter()
+            .map(|(label, pts)| Series {
+                label: label.clone(),
+                points: pts
+                    .iter()
+                    .filter_map(|(x, r)| r.num("min_gap_um").filter(|_| r.ok()).map(|y| (*x, y)))
+                    .collect(),
+            })
+            .collect(),
+        ..LineChart::default()
+    }
+}
+
+fn sorted_points<'a>(
+    rows: impl Iterator<Item = &'a Row>,
+    axis: &ManifestAxis,
+    oils: &OilLibrary,
+) -> Vec<(f64, &'a Row)> {
+    let mut pts: Vec<(f64, &Row)> = rows.filter_map(|r| axis_x(r, axis, oils).map(|x| (x, r))).collect();
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.run_id.cmp(&b.1.run_id)));
+    pts
+}
+
+/// The panels of a study's summary picture; empty for a `points` design.
+fn study_charts(study: &Study, oils: &OilLibrary) -> Vec<LineChart> {
+    let m = &study.manifest;
+    let all: Vec<&Row> = study.rows.iter().collect();
+    match (m.design.as_str(), m.axes.len()) {
+        ("full-factorial", 1) => {
+            let axis = &m.axes[0];
+            let pts = sorted_points(study.rows.iter(), axis, oils);
+            let xl = axis_x_label(study, axis);
+            vec![
+                split_chart(format!("{}: friction work{}", m.name, failed_note(&all)), xl.clone(), &pts),
+                gap_chart(xl, &[("min gap".into(), pts.clone())]),
+            ]
+        }
+        ("full-factorial", 2) => {
+            // One line per value of the first (slowest) axis, against the second.
+            let (group_axis, x_axis) = (&m.axes[0], &m.axes[1]);
+            let mut groups: Vec<(String, Vec<(f64, &Row)>)> = Vec::new();
+            for r in &study.rows {
+                let g = r.text(&group_axis.key).to_string();
+                if !groups.iter().any(|(name, _)| *name == g) {
+                    let pts = sorted_points(study.rows.iter().filter(|o| o.text(&group_axis.key) == g), x_axis, oils);
+                    groups.push((g, pts));
+                }
+            }
+            let xl = axis_x_label(study, x_axis);
+            let per_group = |title: &str, col: &str| LineChart {
+                title: title.into(),
+                x_label: xl.clone(),
+                y_label: "friction work per cycle (J)".into(),
+                series: groups
+                    .iter()
+                    .map(|(g, pts)| Series {
+                        label: g.clone(),
+                        points: pts
+                            .iter()
+                            .filter_map(|(x, r)| r.num(col).filter(|_| r.ok()).map(|y| (*x, y)))
+                            .collect(),
+                    })
+                    .collect(),
+                ..LineChart::default()
+            };
+            vec![
+                per_group(&format!("{}: total{}", m.name, failed_note(&all)), "friction_work_j"),
+                per_group("hydrodynamic", "friction_work_hydro_j"),
+                per_group("contact", "friction_work_contact_j"),
+            ]
+        }
+        ("one-at-a-time", _) => m
+            .axes
+            .iter()
+            .enumerate()
+            .map(|(i, axis)| {
+                let members: Vec<&Row> = study
+                    .rows
+                    .iter()
+                    .filter(|r| {
+                        m.runs.iter().any(|run| run.id == r.run_id && (run.axis == Some(i) || run.axis.is_none()))
+                    })
+                    .collect();
+                let pts = sorted_points(members.iter().copied(), axis, oils);
+                split_chart(
+                    format!("{}: {}{}", m.name, axis.label, failed_note(&members)),
+                    axis_x_label(study, axis),
+                    &pts,
+                )
+            })
+            .collect(),
+        _ => Vec::new(),
+    }
+}
+
+/// (crank angle, column) of a kept run's cycle.csv.
+fn cycle_series(path: &Path, col: &str) -> Result<Vec<(f64, f64)>> {
+    let mut reader = csv::Reader::from_path(path).with_context(|| format!("reading {}", path.display()))?;
+    let headers = reader.headers()?.clone();
+    let find = |name: &str| {
+        headers.iter().position(|h| h == name).with_context(|| format!("{}: no `{name}` column", path.display()))
+    };
+    let (ica, icol) = (find("ca_deg")?, find(col)?);
+    let mut out = Vec::new();
+    for record in reader.records() {
+        let record = record.with_context(|| format!("reading {}", path.display()))?;
+        let parse = |i: usize| record.get(i).and_then(|v| v.parse::<f64>().ok());
+        // Every second degree: keeps the picture under 100 kB with four runs.
+        if let (Some(x), Some(y)) = (parse(ica), parse(icol)) {
+            if x.rem_euclid(2.0) < 1e-9 {
+                out.push((x, y));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The per-crank-angle picture of a sweep that kept its runs, if it did.
+fn cycle_charts(study: &Study) -> Result<Option<Vec<LineChart>>> {
+    let kept: Vec<(&Row, PathBuf)> = study
+        .rows
+        .iter()
+        .filter(|r| r.ok())
+        .map(|r| (r, study.dir.join("runs").join(r.run_id.to_string()).join("cycle.csv")))
+        .filter(|(_, p)| p.is_file())
+        .collect();
+    if kept.is_empty() {
+        return Ok(None);
+    }
+    let series = |col: &str, window: Option<(f64, f64)>| -> Result<Vec<Series>> {
+        kept.iter()
+            .map(|(r, p)| {
+                let pts = cycle_series(p, col)?
+                    .into_iter()
+                    .filter(|(x, _)| window.is_none_or(|(a, b)| *x >= a && *x <= b))
+                    .collect();
+                Ok(Series { label: r.text("label").to_string(), points: pts })
+            })
+            .collect()
+    };
+    let chart = |title: &str, y: &str, s: Vec<Series>| LineChart {
+        title: title.into(),
+        x_label: "crank angle (deg, 360 = firing TDC)".into(),
+        y_label: y.into(),
+        series: s,
+        ..LineChart::default()
+    };
+    Ok(Some(vec![
+        chart("Thrust side: minimum gap", "minimum gap (um)", series("thrust_min_gap_um", None)?),
+        chart("Close-up near firing TDC", "minimum gap (um)", series("thrust_min_gap_um", Some((330.0, 450.0)))?),
+        chart("Thrust side: wetted area", "wetted area (mm^2)", series("thrust_wetted_area_mm2", None)?),
+    ]))
+}
+
+fn escape(text: &str) -> String {
+    text.replace('|', "\\|").replace(['\n', '\r'], " ")
+}
+
+/// The tables.md section of one sweep.
+fn study_table(study: &Study) -> String {
+    let m = &study.manifest;
+    let mut s = String::new();
+    let _ = writeln!(s, "## {}\n", m.name);
+    let ok = study.rows.iter().filter(|r| r.ok()).count();
+    let _ =
+        writeln!(s, "Design `{}`; {} runs, {} ok, {} failed.\n", m.design, study.rows.len(), ok, study.rows.len() - ok);
+    let axis_cols: Vec<&str> = m.axes.iter().map(|a| a.key.as_str()).collect();
+    // Keys set by points (columns between `label` and the first figure).
+    let mut point_cols: Vec<String> = Vec::new();
+    if axis_cols.is_empty() {
+        if let Some(first) = study.rows.first() {
+            point_cols = first.cells.keys().filter(|k| k.contains('.') && !k.ends_with("_j")).cloned().collect();
+        }
+    }
+    let mut header = vec!["run".to_string(), "label".to_string()];
+    header.extend(axis_cols.iter().map(|k| format!("`{k}`")));
+    header.extend(point_cols.iter().map(|k| format!("`{k}`")));
+    header.extend(FIGURES.iter().map(|(_, h, _)| h.to_string()));
+    header.push("periodic".into());
+    header.push("status".into());
+    let _ = writeln!(s, "| {} |", header.join(" | "));
+    let _ = writeln!(s, "|{}", "---|".repeat(header.len()));
+    for r in &study.rows {
+        let mut cells = vec![r.run_id.to_string(), escape(r.text("label"))];
+        cells.extend(axis_cols.iter().map(|k| escape(r.text(k))));
+        cells.extend(point_cols.iter().map(|k| escape(r.text(k))));
+        cells.extend(FIGURES.iter().map(|(col, _, d)| fixed(r.num(col).filter(|_| r.ok()), *d)));
+        cells.push(if r.ok() { escape(r.text("periodic")) } else { "-".into() });
+        cells.push(escape(r.text("status")));
+        let _ = writeln!(s, "| {} |", cells.join(" | "));
+    }
+    let failed: Vec<&Row> = study.rows.iter().filter(|r| !r.ok()).collect();
+    if !failed.is_empty() {
+        let _ = writeln!(s, "\nFailed runs:\n");
+        for r in failed {
+            let _ = writeln!(s, "- run {} ({}): {}", r.run_id, escape(r.text("label")), escape(r.text("error")));
+        }
+    }
+    s.push('\n');
+    s
+}
+
+fn picture_formats(formats: &[String]) -> Result<Vec<String>> {
+    let mut out: Vec<String> = Vec::new();
+    for f in formats.iter().map(|f| f.trim().trim_start_matches('.').to_ascii_lowercase()) {
+        match f.as_str() {
+            "" => {}
+            "svg" | "png" => {
+                if !out.contains(&f) {
+                    out.push(f)
+                }
+            }
+            other => bail!("--formats: unknown picture format `{other}`; expected svg or png"),
+        }
+    }
+    Ok(out)
+}
+
+/// Runs `pfric report`.
+pub fn run(args: &ReportArgs, out: &mut dyn Write) -> Result<()> {
+    let formats = picture_formats(&args.formats)?;
+    let studies = find_studies(&args.dirs)?;
+    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    let oils = OilLibrary::builtin();
+    let mut tables = String::from(
+        "# Tables of the validation report\n\nWritten by `pfric report` from the sweeps' sweep.csv; \
+         see docs/validation.md for the commands. Friction work per cycle (J) over the last cycle, \
+         both skirt sides; `min gap` is the smallest film gap of the cycle on either side and `at` its crank angle; \
+         `max dh/h` the largest relative change of the film thickness in one integrator step; a failed run \
+         shows `-` and its error below its table.\n\n",
+    );
+    for study in &studies {
+        tables.push_str(&study_table(study));
+        let name = &study.manifest.name;
+        let charts = study_charts(study, &oils);
+        for ext in &formats {
+            if !charts.is_empty() {
+                let path = args.out.join(format!("{name}.{ext}"));
+                render(&charts, &path, (560 * charts.len() as u32, 420))?;
+                writeln!(out, "wrote {}", path.display())?;
+            }
+            if let Some(cc) = cycle_charts(study)? {
+                let path = args.out.join(format!("{name}_cycle.{ext}"));
+                render(&cc, &path, (560 * cc.len() as u32, 420))?;
+                writeln!(out, "wrote {}", path.display())?;
+            }
+        }
+    }
+    let path = args.out.join("tables.md");
+    std::fs::write(&path, tables).with_context(|| format!("writing {}", path.display()))?;
+    writeln!(out, "wrote {} ({} sweeps)", path.display(), studies.len())?;
+    Ok(())
+}

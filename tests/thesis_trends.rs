@@ -1,0 +1,277 @@
+//! The trends of the thesis's Chapter 4 (MODEL.md Section 11), run through
+//! the real `pfric sweep` on the reduced grids of `cases/thesis/ci/` (the
+//! shipped case and its 20 x 10 film grid, only a few points of each range;
+//! a 10 x 5 grid was tried and rejected because the compliant skirt's Newton
+//! coupling fails on most of its runs). Each test asserts the direction of
+//! the thesis's trend where pfric reproduces it, and what pfric does, with
+//! the reason, where it does not (docs/validation.md discusses each).
+//!
+//! Margins: the shipped film grid is 0.6 % (1.6 % with contact) from a grid
+//! twice as fine in friction work (docs/grid-study.md), so a difference of
+//! friction work is asserted only when it is larger than 5 % of the smaller
+//! value unless stated otherwise; contact work, which is a small difference of
+//! large asperity pressures, is asserted by factors (2x), not percent.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+type Row = BTreeMap<String, String>;
+
+fn grid(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases/thesis/ci").join(format!("{name}.toml"))
+}
+
+/// Runs `pfric sweep` on a CI grid; returns its folder (kept alive) and rows by run id.
+fn sweep(name: &str, keep_runs: bool) -> (tempfile::TempDir, Vec<Row>) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join(name);
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_pfric"));
+    cmd.arg("sweep").arg(grid(name)).arg("--out").arg(&out).args(["--jobs", "2", "--quiet", "--formats", ""]);
+    if keep_runs {
+        cmd.arg("--keep-runs");
+    }
+    let o = cmd.output().unwrap();
+    assert!(o.status.success(), "pfric sweep {name}: {}", String::from_utf8_lossy(&o.stderr));
+    let mut reader = csv::Reader::from_path(out.join("sweep.csv")).unwrap();
+    let headers = reader.headers().unwrap().clone();
+    let rows: Vec<Row> = reader
+        .records()
+        .map(|r| headers.iter().zip(r.unwrap().iter()).map(|(h, v)| (h.to_string(), v.to_string())).collect())
+        .collect();
+    (dir, rows)
+}
+
+/// The run whose `key` column is `value`, which must have finished.
+fn run<'a>(rows: &'a [Row], key: &str, value: &str) -> &'a Row {
+    let r = rows.iter().find(|r| r[key] == value).unwrap_or_else(|| panic!("no run with {key} = {value}"));
+    assert_eq!(r["status"], "ok", "run {key} = {value} failed: {}", r["error"]);
+    r
+}
+
+fn f(r: &Row, col: &str) -> f64 {
+    r[col].parse().unwrap_or_else(|_| panic!("{col} = `{}` is not a number", r[col]))
+}
+
+const W: &str = "friction_work_j";
+const HYDRO: &str = "friction_work_hydro_j";
+const CONTACT: &str = "friction_work_contact_j";
+
+/// a > b by more than `margin` (a fraction of b).
+fn above(a: f64, b: f64, margin: f64, what: &str) {
+    assert!(a > b * (1.0 + margin), "{what}: {a} is not above {b} by {:.0} %", margin * 100.0);
+}
+
+/// Section 4.2: thicker oil raises the minimum gap near 360 deg and lowers
+/// the wetted area there; in pfric's default engine friction is hydrodynamic
+/// (contact is < 1 % of it), so the thesis's hydrodynamic-dominated branch
+/// applies: thinner oil lowers friction.
+#[test]
+fn viscosity_4_2() {
+    let (dir, rows) = sweep("4-2-viscosity", true);
+    let (thin, thick) = (run(&rows, "oil.grade", "SAE-20"), run(&rows, "oil.grade", "SAE-50"));
+    // Hydrodynamic-dominated: contact is small beside the total...
+    assert!(f(thin, CONTACT) < 0.02 * f(thin, W), "SAE-20 contact {} of {}", f(thin, CONTACT), f(thin, W));
+    // ... so the thicker oil costs more (SAE-50 has 2.5x the viscosity; 20 % margin).
+    above(f(thick, W), f(thin, W), 0.20, "friction work SAE-50 vs SAE-20");
+    // SAE-20 is the one that touches: more contact than SAE-50 (which has none).
+    assert!(f(thin, CONTACT) > 2.0 * f(thick, CONTACT) && f(thin, CONTACT) > 0.0);
+    // Figs. 4.4-4.6 near firing TDC (340-400 deg), thrust side, from the kept cycle.csv.
+    let window = |r: &Row| {
+        let path = dir.path().join("4-2-viscosity/runs").join(&r["run_id"]).join("cycle.csv");
+        let mut reader = csv::Reader::from_path(&path).unwrap();
+        let h = reader.headers().unwrap().clone();
+        let col = |n: &str| h.iter().position(|x| x == n).unwrap();
+        let (ca, gap, area) = (col("ca_deg"), col("thrust_min_gap_um"), col("thrust_wetted_area_mm2"));
+        let mut min_gap = f64::INFINITY;
+        let (mut area_sum, mut n) = (0.0, 0.0);
+        for rec in reader.records() {
+            let rec = rec.unwrap();
+            let v = |i: usize| rec[i].parse::<f64>().unwrap();
+            if (340.0..=400.0).contains(&v(ca)) {
+                min_gap = min_gap.min(v(gap));
+                area_sum += v(area);
+                n += 1.0;
+            }
+        }
+        (min_gap, area_sum / n)
+    };
+    let ((gap20, area20), (gap50, area50)) = (window(thin), window(thick));
+    // The gap rises by 8 um (11.8 -> 19.8) on the shipped grid: assert 3 um (far above grid error).
+    assert!(gap50 > gap20 + 3.0, "min gap near TDC: SAE-50 {gap50} um vs SAE-20 {gap20} um");
+    // Wetted area near TDC falls by 6 %: assert 2 %.
+    assert!(area50 < 0.98 * area20, "wetted area near TDC: SAE-50 {area50} vs SAE-20 {area20} mm^2");
+}
+
+/// Section 4.3: friction falls as the oil film grows until contact vanishes,
+/// then rises (more hydrodynamic drag). pfric: contact vanishes by 20 um
+/// (the thesis: about 80 um), and the rise after it is pfric's too.
+#[test]
+fn oil_film_4_3() {
+    let (_d, rows) = sweep("4-3-oil-film", false);
+    let (dry, thin, base) =
+        (run(&rows, "oil.film_um", "0"), run(&rows, "oil.film_um", "20"), run(&rows, "oil.film_um", "50"));
+    // The dry liner is contact-dominated (11.8 J of 20.4 J on the shipped grid).
+    assert!(f(dry, CONTACT) > 0.3 * f(dry, W));
+    above(f(dry, W), f(thin, W), 0.20, "friction work dry vs 20 um film");
+    assert!(
+        f(thin, CONTACT) < 0.01 * f(dry, CONTACT),
+        "contact at 20 um {} vs dry {}",
+        f(thin, CONTACT),
+        f(dry, CONTACT)
+    );
+    // Past the contact: more film, more wetted area, more drag (12.5 -> 14.6 J; 5 % margin).
+    above(f(base, W), f(thin, W), 0.05, "friction work 50 um vs 20 um film");
+    above(f(base, HYDRO), f(thin, HYDRO), 0.05, "hydrodynamic work 50 um vs 20 um film");
+}
+
+/// Section 4.4: the thesis's friction falls slightly from 0 to 50 um, then
+/// rises (slap). pfric's total falls all the way to 150 um, because its
+/// friction is hydrodynamic and a larger clearance thickens the film; the
+/// slap, and the contact it causes, do grow past 50 um as the thesis says.
+#[test]
+fn clearance_4_4() {
+    let (_d, rows) = sweep("4-4-clearance", false);
+    let c = |v: &str| run(&rows, "skirt.clearance_um", v);
+    let (tight, base, loose) = (c("20"), c("50"), c("150"));
+    // pfric's disagreement, asserted: monotone fall (22.8 -> 12.5 -> 9.4 J; 10 % margins).
+    above(f(tight, W), f(base, W), 0.10, "friction work 20 vs 50 um");
+    above(f(base, W), f(loose, W), 0.10, "friction work 50 vs 150 um");
+    // The slap the thesis blames grows with the clearance (0.004 -> 0.04 -> 0.6 J): 2x.
+    assert!(f(loose, "slap_energy_j") > 2.0 * f(base, "slap_energy_j"));
+    assert!(f(base, "slap_energy_j") > 2.0 * f(tight, "slap_energy_j"));
+    // Contact has its minimum near 50 um and rises again at 150 um (0.0045 -> 0.08 J): 2x.
+    assert!(
+        f(loose, CONTACT) > 2.0 * f(base, CONTACT),
+        "contact 150 um {} vs 50 um {}",
+        f(loose, CONTACT),
+        f(base, CONTACT)
+    );
+    assert!(
+        f(tight, CONTACT) > 2.0 * f(base, CONTACT),
+        "contact 20 um {} vs 50 um {}",
+        f(tight, CONTACT),
+        f(base, CONTACT)
+    );
+}
+
+/// Section 4.5 with SAE-40: the thesis's flatter profile lowers friction by
+/// removing contact while hydrodynamic friction rises slightly. pfric's base
+/// has almost no contact to remove, so only the hydrodynamic rise shows and a
+/// flatter profile costs friction; its contact even grows slightly (the flat
+/// x^8 skirt's ends come closer to the liner at slap, min gap at 360 deg).
+#[test]
+fn profile_4_5() {
+    let (_d, rows) = sweep("4-5-profile", false);
+    let (sharp, flat) = (run(&rows, "skirt.profile_exponent", "2"), run(&rows, "skirt.profile_exponent", "8"));
+    // Hydrodynamic friction rises with the flatter profile (14.65 -> 16.03 J on the shipped grid): 5 %.
+    above(f(flat, HYDRO), f(sharp, HYDRO), 0.05, "hydrodynamic work x^8 vs x^2");
+    // So does the total: pfric's disagreement with Fig. 4.21, asserted.
+    above(f(flat, W), f(sharp, W), 0.05, "friction work x^8 vs x^2");
+    // Contact stays below 1 % of the total for both.
+    assert!(f(flat, CONTACT) < 0.01 * f(flat, W) && f(sharp, CONTACT) < 0.01 * f(sharp, W));
+}
+
+/// Section 4.6 (100 um oil film, 20 um waviness): less ovality lowers
+/// contact, as in the thesis; the net rises slightly in pfric because contact
+/// is already small (0.07 J of 13 J) and the rounder skirt wets more area.
+#[test]
+fn ovality_4_6() {
+    let (_d, rows) = sweep("4-6-ovality", false);
+    let (full, half) = (run(&rows, "label", "ovality=100%"), run(&rows, "label", "ovality=50%"));
+    // Contact: 0.071 -> 0.008 J on the shipped grid; assert a factor of 2.
+    assert!(
+        f(full, CONTACT) > 2.0 * f(half, CONTACT),
+        "contact 100 % {} vs 50 % {}",
+        f(full, CONTACT),
+        f(half, CONTACT)
+    );
+    // Hydrodynamic work rises (13.00 -> 13.47 J, +3.6 %): assert +1 %, which the
+    // grid error (0.6 %) cannot produce, and a net rise, pfric's disagreement.
+    above(f(half, HYDRO), f(full, HYDRO), 0.01, "hydrodynamic work 50 % vs 100 % ovality");
+    above(f(half, W), f(full, W), 0.01, "friction work 50 % vs 100 % ovality");
+}
+
+/// Section 4.7 (100 um oil film, 20 um waviness): a smaller skirt raises
+/// contact friction sharply and lowers the hydrodynamic part, as in the
+/// thesis. 82 % is the smallest size the shipped grid converges at (76 %
+/// fails in the Newton coupling).
+#[test]
+fn skirt_size_4_7() {
+    let (_d, rows) = sweep("4-7-skirt-size", false);
+    let (full, small) = (run(&rows, "skirt.size_percent", "100"), run(&rows, "skirt.size_percent", "82"));
+    // Contact: 0.07 -> 40.8 J on the shipped grid; assert a factor of 10.
+    assert!(
+        f(small, CONTACT) > 10.0 * f(full, CONTACT),
+        "contact 82 % {} vs 100 % {}",
+        f(small, CONTACT),
+        f(full, CONTACT)
+    );
+    above(f(small, W), f(full, W), 0.5, "friction work 82 % vs 100 %");
+    above(f(full, HYDRO), f(small, HYDRO), 0.10, "hydrodynamic work 100 % vs 82 %");
+}
+
+/// Section 4.8 (20 um clearance, 50 um oil film): the thesis's friction
+/// rises fast above about 5 um waviness. pfric's contact does (none at 5 um,
+/// 0.16 J at 10 um, 2.3 J at 20 um), but its total falls: the homogenised
+/// waviness deepens the mean film between the crests, which lowers the
+/// hydrodynamic shear more than the crests' contact adds. Roughness at 1/10
+/// of the waviness is negligible, as in the thesis.
+#[test]
+fn waviness_roughness_4_8() {
+    let (_d, rows) = sweep("4-8-waviness", false);
+    let base = rows.iter().find(|r| r["label"] == "base").unwrap();
+    assert_eq!(base["status"], "ok", "base failed: {}", base["error"]);
+    let smooth = run(&rows, "label", "skirt.waviness_um=0.1");
+    let wavy = run(&rows, "label", "skirt.waviness_um=20");
+    let rough = run(&rows, "label", "skirt.roughness_um=1");
+    // Contact rises sharply with the waviness (x14 from 10 to 20 um on the shipped grid): 5x.
+    assert!(
+        f(wavy, CONTACT) > 5.0 * f(base, CONTACT),
+        "contact 20 um {} vs 10 um {}",
+        f(wavy, CONTACT),
+        f(base, CONTACT)
+    );
+    assert!(
+        f(smooth, CONTACT) < 0.01 * f(base, CONTACT),
+        "contact 0.1 um {} vs 10 um {}",
+        f(smooth, CONTACT),
+        f(base, CONTACT)
+    );
+    // pfric's disagreement, asserted: the total falls (24.5 -> 22.6 -> 19.3 J; 3 % and 10 % margins).
+    above(f(smooth, W), f(base, W), 0.03, "friction work 0.1 vs 10 um waviness");
+    above(f(base, W), f(wavy, W), 0.10, "friction work 10 vs 20 um waviness");
+    // Roughness 0.2 -> 1 um at 10 um waviness: 0.2 % on the shipped grid; within 2 % (negligible).
+    let change = (f(rough, W) - f(base, W)).abs() / f(base, W);
+    assert!(change < 0.02, "roughness 1 um changes friction work by {:.1} %", change * 100.0);
+}
+
+/// App. B: a constant viscosity against SAE-40's temperature-dependent one.
+/// The constant is SAE-40 at the liner's mean temperature (140 C, 4.78 mPa s),
+/// an ESTIMATE of the legacy constant. The skirt meets oil from 175 C (TDC,
+/// 2.8 mPa s) to 105 C (BDC, 9.8 mPa s); friction work is made mostly at
+/// mid-stroke, where the skirt's liner temperature is below the mean, so the
+/// Vogel oil gives more friction than the constant.
+#[test]
+fn viscosity_model_b() {
+    let (_d, rows) = sweep("b-viscosity-model", false);
+    let vogel = run(&rows, "oil.grade", "SAE-40");
+    let constant = run(&rows, "oil.grade", "constant");
+    // 14.65 J against 8.58 J on the shipped grid (+71 %): assert +20 %, far above the grid error.
+    above(f(vogel, W), f(constant, W), 0.20, "friction work Vogel vs constant viscosity");
+}
+
+/// Ch. 5, Fig. 5.5 (x^8 profile, 70 um oil film): dh/h per step stays small.
+/// pfric enforces it (solver.max_dh_over_h): the per-cycle maximum respects
+/// the limit, and halving the limit to the thesis's 5 % changes the friction
+/// work by less than 0.5 % (the default 10 % is accurate enough).
+#[test]
+fn dh_over_h_5_5() {
+    let (_d, rows) = sweep("5-5-dh-over-h", false);
+    let default = run(&rows, "solver.max_dh_over_h", "0.1");
+    let tight = run(&rows, "solver.max_dh_over_h", "0.05");
+    assert!(f(default, "max_dh_over_h") <= 0.1 + 1e-12, "max dh/h {}", f(default, "max_dh_over_h"));
+    assert!(f(tight, "max_dh_over_h") <= 0.05 + 1e-12, "max dh/h {}", f(tight, "max_dh_over_h"));
+    let d = (f(default, W) - f(tight, W)).abs() / f(tight, W);
+    assert!(d < 0.005, "friction work changes by {:.2} % between dh/h limits 0.1 and 0.05", d * 100.0);
+}
