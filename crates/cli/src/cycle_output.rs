@@ -78,13 +78,16 @@ const CHART_SIZE: (u32, u32) = (1000, 600);
 const MAP_SIZE: (u32, u32) = (900, 720);
 
 /// Header of the cycle table: `ca_deg,e_t_um,e_b_um`, the eleven per-side
-/// columns for `thrust_` then `antithrust_`, and `balance_residual_n`.
+/// columns for `thrust_` then `antithrust_`, `balance_residual_n` and
+/// `dh_over_h` (the thesis's Fig. 5.5: the largest relative change of the
+/// film thickness over the integrator steps since the previous row).
 pub fn cycle_csv_header() -> Vec<String> {
     let mut header = vec!["ca_deg".to_string(), "e_t_um".to_string(), "e_b_um".to_string()];
     for prefix in SIDE_PREFIXES {
         header.extend(SIDE_COLUMNS.iter().map(|c| format!("{prefix}{c}")));
     }
     header.push("balance_residual_n".to_string());
+    header.push("dh_over_h".to_string());
     header
 }
 
@@ -112,6 +115,7 @@ fn cycle_csv_record(row: &CycleRow) -> Vec<String> {
         values.extend(side_values(side));
     }
     values.push(row.balance_residual);
+    values.push(row.dh_over_h);
     values.into_iter().map(number).collect()
 }
 
@@ -153,6 +157,7 @@ fn json_number(v: f64) -> Value {
 /// `friction_work_thrust_j`, `friction_work_antithrust_j`, `fmep_kpa`,
 /// `mean_friction_power_w`, `min_gap_um`, `min_gap_ca_deg`,
 /// `peak_contact_pressure_mpa`, `slap_energy_j`, `max_dh_over_h`,
+/// `max_dh_over_h_ca_deg`,
 /// `cycles_to_periodic`, `periodic`, `last_cycle_change_um`, `imep_kpa`,
 /// `cycle_changes_um` (one per cycle run, `null` for the first, which has
 /// nothing to compare with), `output_rows`, `snapshots`, and the counters
@@ -181,6 +186,7 @@ pub fn summary_json(result: &CycleResult, extra: Map<String, Value>) -> Value {
     real("peak_contact_pressure_mpa", s.peak_contact_pressure * MPA_PER_PA);
     real("slap_energy_j", s.slap_energy);
     real("max_dh_over_h", s.max_dh_over_h);
+    real("max_dh_over_h_ca_deg", s.max_dh_over_h_ca_deg);
     real("last_cycle_change_um", s.last_cycle_change * UM_PER_M);
     real("imep_kpa", s.imep * KPA_PER_PA);
     // Work per cycle: the run's totals over the cycles it took.
@@ -558,6 +564,14 @@ fn crank_charts(rows: &[CycleRow]) -> Vec<(String, CrankChart)> {
                 ],
             },
         ),
+        (
+            "dh_over_h".to_string(),
+            CrankChart {
+                title: "Largest dh/h per integrator step (Eq. 5.31)".to_string(),
+                y_label: "dh/h, %".to_string(),
+                curves: vec![curve(rows, "both sides", BLUE_LINE, false, |r| 100.0 * r.dh_over_h)],
+            },
+        ),
     ]
 }
 
@@ -609,6 +623,8 @@ fn snapshot_maps(snapshot: &Snapshot) -> [(String, FieldMap<'_>); 2] {
 ///   total (Fig. 4.20);
 /// * `min_gap`: minimum gap per side (Fig. 4.4);
 /// * `wetted_area`: wetted area per side (Fig. 4.16);
+/// * `dh_over_h`: the largest relative change of the film thickness per
+///   integrator step, in percent (Fig. 5.5);
 /// * per snapshot, `gap_map_<side>_<ca>deg` and `pressure_map_<side>_<ca>deg`:
 ///   heat maps of the gap and the film pressure over the side, z from the
 ///   skirt top downwards on the vertical axis, arc position s across, with a
@@ -904,6 +920,7 @@ mod tests {
                     e_b: -5.0e-6 * ca.to_radians().cos(),
                     sides: [side_row(ca, 0), side_row(ca, 1)],
                     balance_residual: 1.0e-9 * k as f64,
+                    dh_over_h: 0.001 * (k % 7) as f64,
                 }
             })
             .collect();
@@ -920,6 +937,7 @@ mod tests {
             peak_contact_pressure: 2.0e7,
             slap_energy: 0.02,
             max_dh_over_h: 0.08,
+            max_dh_over_h_ca_deg: 372.5,
             cycles_to_periodic: 3,
             periodic: true,
             last_cycle_change: 2.0e-8,
@@ -970,10 +988,10 @@ mod tests {
             antithrust_min_gap_um,antithrust_wetted_area_mm2,antithrust_hydro_force_n,antithrust_contact_force_n,\
             antithrust_hydro_friction_n,antithrust_contact_friction_n,antithrust_friction_power_w,\
             antithrust_viscosity_mpa_s,antithrust_work_hydro_j,antithrust_work_contact_j,\
-            antithrust_peak_contact_pressure_mpa,balance_residual_n";
+            antithrust_peak_contact_pressure_mpa,balance_residual_n,dh_over_h";
         assert_eq!(text.lines().next().unwrap(), expected_header);
         let (header, rows) = read_csv(&path);
-        assert_eq!(header.len(), 3 + 2 * 11 + 1);
+        assert_eq!(header.len(), 3 + 2 * 11 + 2);
         assert_eq!(rows.len(), result.rows.len());
         let col = |name: &str| header.iter().position(|h| h == name).unwrap();
         for (row, values) in result.rows.iter().zip(&rows) {
@@ -1000,6 +1018,7 @@ mod tests {
                 );
             }
             assert_relative_eq!(values[col("balance_residual_n")], row.balance_residual, max_relative = 1e-12);
+            assert_relative_eq!(values[col("dh_over_h")], row.dh_over_h, max_relative = 1e-12);
         }
         // A value spot-checked by hand: 3 um + 1.5 um sin(90 deg) at 90 deg, thrust.
         assert_relative_eq!(rows[9][col("thrust_min_gap_um")], 4.5, max_relative = 1e-12);
@@ -1037,6 +1056,7 @@ mod tests {
             "peak_contact_pressure_mpa",
             "slap_energy_j",
             "max_dh_over_h",
+            "max_dh_over_h_ca_deg",
             "cycles_to_periodic",
             "periodic",
             "last_cycle_change_um",
@@ -1074,6 +1094,7 @@ mod tests {
         assert_relative_eq!(f("peak_contact_pressure_mpa"), 20.0, max_relative = 1e-12);
         assert_relative_eq!(f("slap_energy_j"), 0.02);
         assert_relative_eq!(f("max_dh_over_h"), 0.08);
+        assert_relative_eq!(f("max_dh_over_h_ca_deg"), 372.5);
         assert_relative_eq!(f("last_cycle_change_um"), 0.02, max_relative = 1e-12);
         assert_eq!(json["cycles_to_periodic"], 3);
         assert_eq!(json["periodic"], true);
@@ -1171,6 +1192,7 @@ mod tests {
             "friction_work",
             "min_gap",
             "wetted_area",
+            "dh_over_h",
             "gap_map_thrust_360deg",
             "pressure_map_thrust_360deg",
             "gap_map_antithrust_372.5deg",
@@ -1224,7 +1246,7 @@ mod tests {
         assert!(err.contains("pdf"), "{err}");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "nothing drawn before the check");
         let files = write_plots(dir.path(), &result, &["SVG", "svg"]).unwrap();
-        assert_eq!(files.len(), 10);
+        assert_eq!(files.len(), 11);
         assert!(write_plots(dir.path(), &result, &[]).unwrap().is_empty());
         let empty = CycleResult { rows: Vec::new(), ..result };
         assert!(write_plots(dir.path(), &empty, &["svg"]).is_err());

@@ -344,6 +344,11 @@ pub struct CycleRow {
     pub sides: [SideRow; 2],
     /// Residual of the lateral force balance, N (round-off).
     pub balance_residual: f64,
+    /// The thesis's `dh/h` (Eq. 5.31, Fig. 5.5): the largest relative change
+    /// of the film thickness over one integrator step, of the steps that
+    /// ended since the rows before this one were written (the step that
+    /// spans this row, and any shorter ones before it).
+    pub dh_over_h: f64,
 }
 
 /// Fields of one side at one crank angle.
@@ -398,6 +403,8 @@ pub struct CycleSummary {
     pub slap_energy: f64,
     /// Largest relative change of the gap over one integrator step.
     pub max_dh_over_h: f64,
+    /// Crank angle at the end of that step, degrees.
+    pub max_dh_over_h_ca_deg: f64,
     /// Cycles run until periodic.
     pub cycles_to_periodic: usize,
     /// Whether the last two cycles repeated within the tolerance.
@@ -1159,6 +1166,10 @@ pub fn run(
         let mut y = [0.0; NSTATE];
         let mut dydt = [0.0; NSTATE];
         let (mut max_dh, mut slap, mut prev_energy) = (0.0f64, 0.0, 0.0);
+        let mut max_dh_ca = 0.0;
+        // dh/h of the steps since the last output row.
+        let mut pending_dh = 0.0f64;
+        let mut emitted = false;
         let mut y_prev = y0;
         let mut cycle_snaps = Vec::new();
         let mut k_out = 0usize;
@@ -1193,7 +1204,9 @@ pub fn run(
                     e_b: y[1],
                     sides: side_rows(&ode, &y, -kin.velocity_m_s),
                     balance_residual: ode.last_residual,
+                    dh_over_h: pending_dh,
                 });
+                emitted = true;
                 ecc.push([y[0], y[1]]);
                 for &s in &options.snapshots_deg {
                     if (s - ca).abs() < 0.5 * step {
@@ -1222,9 +1235,19 @@ pub fn run(
             if k_out > n_out {
                 break;
             }
+            if emitted {
+                // The rows up to the integrator's time carry the steps so far.
+                pending_dh = 0.0;
+                emitted = false;
+            }
             keep_rows!(bdf.step(&mut ode).map_err(|e| wrap(cycle, bdf.t(), e)), rows);
             let y_new: [f64; NSTATE] = bdf.y().try_into().expect("state dimension");
-            max_dh = max_dh.max(ode.dh_over_h(&y_prev, &y_new));
+            let dh = ode.dh_over_h(&y_prev, &y_new);
+            pending_dh = pending_dh.max(dh);
+            if dh > max_dh {
+                max_dh = dh;
+                max_dh_ca = ((bdf.t() - t0) * omega).to_degrees();
+            }
             let energy = lateral_energy(&case.inertia, [y_new[2], y_new[3]]);
             if energy < prev_energy {
                 slap += prev_energy - energy;
@@ -1248,6 +1271,7 @@ pub fn run(
         result_rows = rows;
         snapshots = cycle_snaps;
         summary.max_dh_over_h = max_dh;
+        summary.max_dh_over_h_ca_deg = max_dh_ca;
         summary.slap_energy = slap;
         summary.cycles_to_periodic = cycle;
         summary.last_cycle_change = change;

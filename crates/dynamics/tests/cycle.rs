@@ -203,3 +203,19 @@ fn dh_over_h_control_bounds_the_step() {
     let (a, b) = (loose.summary.friction_work, tight.summary.friction_work);
     assert!((a - b).abs() <= 5e-3 * a, "{a} J against {b} J");
 }
+
+/// Fig. 5.5's curve: every integrator step's dh/h lands in the rows it
+/// spans (or, if it spans none, the next row), so the rows' largest value is
+/// the cycle's maximum, found in a row next to the crank angle reported for
+/// the end of that step.
+#[test]
+fn rows_carry_the_dh_over_h_of_their_steps() {
+    let r = result();
+    let largest = r.rows.iter().fold(0.0f64, |m, row| m.max(row.dh_over_h));
+    assert_eq!(largest, r.summary.max_dh_over_h);
+    let ca = r.summary.max_dh_over_h_ca_deg;
+    let near: Vec<f64> =
+        r.rows.iter().filter(|row| (row.ca_deg - ca).abs() <= 1.0 + 1e-9).map(|row| row.dh_over_h).collect();
+    assert!(near.contains(&r.summary.max_dh_over_h), "at {ca} deg: {near:?}");
+    assert!(r.rows.iter().filter(|row| row.dh_over_h > 0.0).count() > 600, "most rows see a step");
+}
