@@ -8,83 +8,17 @@
 
 mod common;
 
-use std::process::Command;
+#[path = "common/film_cases.rs"]
+mod film_cases;
 
 use common::references::{
     finite_slider_load, long_journal, short_journal_ocvirk, squeeze_disk_load, squeeze_strip_load, CylinderPlane,
     InclinedSlider, LongBearingBc, PocketedPadJfo, RAIMONDI_BOYD_FULL_LD1,
 };
-use serde_json::Value;
-
-const MU: f64 = 0.01;
-
-struct Run {
-    json: Value,
-    /// Rows of x_m, y_m, h_m, p_pa, theta.
-    field: Vec<[f64; 5]>,
-}
-
-impl Run {
-    fn f(&self, key: &str) -> f64 {
-        self.json[key].as_f64().unwrap_or_else(|| panic!("no {key} in {}", self.json))
-    }
-    fn journal(&self, key: &str) -> f64 {
-        self.json["journal"][key].as_f64().unwrap()
-    }
-}
-
-/// Runs `pfric film` on a film file (and an optional gap CSV) and reads the
-/// JSON report and the node field.
-fn film(toml: &str, gap_csv: Option<&str>) -> Run {
-    let dir = tempfile::tempdir().unwrap();
-    let case = dir.path().join("case.toml");
-    std::fs::write(&case, toml).unwrap();
-    if let Some(csv) = gap_csv {
-        std::fs::write(dir.path().join("gap.csv"), csv).unwrap();
-    }
-    let field = dir.path().join("field.csv");
-    let out = Command::new(env!("CARGO_BIN_EXE_pfric"))
-        .arg("film")
-        .arg(&case)
-        .arg("--json")
-        .arg("--field")
-        .arg(&field)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "pfric film failed:\n{}\n{toml}", String::from_utf8_lossy(&out.stderr));
-    let json: Value = serde_json::from_slice(&out.stdout).unwrap();
-    let text = std::fs::read_to_string(&field).unwrap();
-    let field = text
-        .lines()
-        .skip(1)
-        .map(|l| {
-            let v: Vec<f64> = l.split(',').map(|s| s.parse().unwrap()).collect();
-            [v[0], v[1], v[2], v[3], v[4]]
-        })
-        .collect();
-    Run { json, field }
-}
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs()
-}
-
-/// Observed order of accuracy from errors on grids refined by 2 each time.
-fn orders(errors: &[f64]) -> Vec<f64> {
-    errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect()
-}
-
-fn slider_case(nx: usize, ny: usize, length: f64, width: f64, h_in: f64, h_out: f64, cav: &str) -> String {
-    format!(
-        "[grid]\nlength_mm = {}\nwidth_mm = {}\nnx = {nx}\nny = {ny}\n\
-         [gap]\nkind = \"incline\"\nh_inlet_um = {}\nh_outlet_um = {}\n\
-         [motion]\nspeed_m_s = 1.0\n[oil]\nviscosity_pa_s = {MU}\n[solver]\ncavitation = \"{cav}\"\ntolerance = 1e-12\n",
-        length * 1e3,
-        width * 1e3,
-        h_in * 1e6,
-        h_out * 1e6
-    )
-}
+use film_cases::{
+    cavitated_zone, cylinder_case, cylinder_rupture, disk_case, film, film_file, journal_case, mass_residual, orders,
+    pocket_case, rel, skirt_patch_path, slider_case, strip_case, MU,
+};
 
 /// VALIDATION 1: infinitely wide fixed-incline slider, K = 2 (Hamrock et al.
 /// ch. 8). Load, peak pressure and both friction forces converge at second
@@ -142,18 +76,6 @@ fn finite_width_slider_matches_fourier_series() {
     assert!(errs[2] < 1e-3, "{errs:?}");
 }
 
-fn cylinder_case(nx: usize, x_in: f64, x_out: f64, radius: f64, h0: f64, cav: &str) -> String {
-    format!(
-        "[grid]\nlength_mm = {}\nwidth_mm = 1.0\nnx = {nx}\nny = 1\n\
-         [gap]\nkind = \"parabolic\"\nh_min_um = {}\nradius_mm = {}\nx_min_mm = {}\n\
-         [motion]\nspeed_m_s = 2.0\n[oil]\nviscosity_pa_s = {MU}\n[solver]\ncavitation = \"{cav}\"\ntolerance = 1e-12\n",
-        (x_in + x_out) * 1e3,
-        h0 * 1e6,
-        radius * 1e3,
-        x_in * 1e3
-    )
-}
-
 /// VALIDATION 3: rigid cylinder on a plane, Reynolds exit condition. The
 /// reference is the closed form with the inlet at the domain's edge
 /// (x_in = 10 a, a = sqrt(2 R h0)); the fully flooded classical load
@@ -177,14 +99,7 @@ fn cylinder_plane_rupture_and_load() {
             let run = film(&cylinder_case(nx, x_in, x_out, radius, h0, cav), None);
             let dx = (x_in + x_out) / (nx - 1) as f64;
             errs.push(rel(run.f("load_n") / 1e-3, reference.load_per_length()));
-            // Rupture: the first node downstream of the minimum gap where the
-            // film has cavitated (p at p_cav for reynolds, theta < 1 for jfo).
-            let rupture = run
-                .field
-                .iter()
-                .find(|r| r[0] > x_in && if cav == "jfo" { r[4] < 1.0 - 1e-9 } else { r[3] <= 1e-6 })
-                .map(|r| r[0] - x_in)
-                .expect("the film must rupture");
+            let rupture = cylinder_rupture(&run, x_in, cav);
             assert!(
                 (rupture - reference.x_rupture()).abs() <= 1.5 * dx,
                 "{cav} nx {nx}: rupture {rupture:e} vs {:e} (dx {dx:e})",
@@ -193,17 +108,6 @@ fn cylinder_plane_rupture_and_load() {
         }
         assert!(errs[2] < 3e-3 && errs[2] < errs[0], "{cav}: {errs:?}");
     }
-}
-
-fn journal_case(nx: usize, ny: usize, radius: f64, length: f64, c: f64, eps: f64, cav: &str) -> String {
-    format!(
-        "[grid]\nlength_mm = {}\nwidth_mm = {}\nnx = {nx}\nny = {ny}\nperiodic_x = true\n\
-         [gap]\nkind = \"journal\"\nclearance_um = {}\neccentricity_ratio = {eps}\n\
-         [motion]\nspeed_m_s = 10.0\n[oil]\nviscosity_pa_s = {MU}\n[solver]\ncavitation = \"{cav}\"\ntolerance = 1e-11\n",
-        2.0 * std::f64::consts::PI * radius * 1e3,
-        length * 1e3,
-        c * 1e6
-    )
 }
 
 /// VALIDATION 4a: infinitely long journal bearing with the Reynolds
@@ -277,11 +181,7 @@ fn squeezed_strip_load_is_second_order() {
     let (b, h, v) = (0.01, 5e-6, 1e-3);
     let mut errs = vec![];
     for nx in [41, 81, 161] {
-        let toml = format!(
-            "[grid]\nlength_mm = 10.0\nwidth_mm = 1.0\nnx = {nx}\nny = 1\n[gap]\nkind = \"uniform\"\nh_um = 5.0\n\
-             [motion]\nsqueeze_m_s = {}\n[oil]\nviscosity_pa_s = {MU}\n",
-            -v
-        );
+        let toml = strip_case(nx, v);
         let run = film(&toml, None);
         errs.push(rel(run.f("load_n") / 1e-3, squeeze_strip_load(MU, b, h, v)));
         // Mass: the squeezed-out volume leaves through the two edges.
@@ -310,28 +210,7 @@ fn squeezed_disk_load_converges() {
     for n in [41, 81, 161] {
         let d = side / (n - 1) as f64;
         bounds.push(4.0 * 0.5 * d / radius);
-        let mut csv = String::new();
-        for j in 0..n {
-            let row: Vec<String> = (0..n)
-                .map(|i| {
-                    let (x, y) = (i as f64 * d - side / 2.0, j as f64 * d - side / 2.0);
-                    if x.hypot(y) <= radius {
-                        "10".into()
-                    } else {
-                        "1000".into()
-                    }
-                })
-                .collect();
-            csv.push_str(&row.join(","));
-            csv.push('\n');
-        }
-        let toml = format!(
-            "[grid]\nlength_mm = {0}\nwidth_mm = {0}\nnx = {n}\nny = {n}\n[gap]\nfile = \"gap.csv\"\n\
-             [motion]\nsqueeze_m_s = {1}\n[oil]\nviscosity_pa_s = {MU}\n[solver]\ncavitation = \"none\"\n\
-             [supply]\noil_film_um = 20.0\n",
-            side * 1e3,
-            -v
-        );
+        let (toml, csv) = disk_case(n, radius, v);
         let run = film(&toml, Some(&csv));
         errs.push(rel(run.f("load_n"), squeeze_disk_load(MU, radius, h, v)));
     }
@@ -354,19 +233,12 @@ fn almqvist_pocketed_pad() {
     let (p_max, _) = r.p_max();
     let mut peak_errs = vec![];
     for nx in [1001, 2001, 4001] {
-        let toml = format!(
-            "[grid]\nlength_mm = 20.0\nwidth_mm = 1.0\nnx = {nx}\nny = 1\n\
-             [gap]\nkind = \"pocket\"\nh_um = 1.0\npocket_h_um = 10.0\npocket_start_mm = 2.0\npocket_end_mm = 5.0\n\
-             [motion]\nspeed_m_s = 1.0\n[oil]\nviscosity_pa_s = 0.01\n\
-             [pressure]\nboundary_pa = 100000.0\ncavitation_pa = 50000.0\n[solver]\ncavitation = \"jfo\"\ntolerance = 1e-12\n"
-        );
+        let toml = pocket_case(nx);
         let run = film(&toml, None);
         let dx = 0.02 / (nx - 1) as f64;
-        let cav: Vec<&[f64; 5]> = run.field.iter().filter(|row| row[4] < 1.0 - 1e-9).collect();
-        let (first, last) = (cav.first().unwrap()[0], cav.last().unwrap()[0]);
+        let (first, last, mid) = cavitated_zone(&run);
         assert!((first - r.x_rupture).abs() <= 2.0 * dx, "nx {nx}: rupture {first}");
         assert!((last - r.x_reformation).abs() <= 2.0 * dx, "nx {nx}: reformation {last} vs {}", r.x_reformation);
-        let mid = cav[cav.len() / 2][4];
         assert!(rel(mid, r.theta_cav) < 2e-3 || nx < 4001, "theta {mid} vs {}", r.theta_cav);
         peak_errs.push(rel(run.f("p_max_pa"), p_max));
     }
@@ -379,18 +251,8 @@ fn almqvist_pocketed_pad() {
 /// region check is in crates/reynolds/tests/film_solver.rs).
 #[test]
 fn shipped_skirt_patch_conserves_mass() {
-    let dir = env!("CARGO_MANIFEST_DIR");
-    let case = std::path::Path::new(dir).join("../../cases/film/skirt-patch.toml");
-    let out = Command::new(env!("CARGO_BIN_EXE_pfric")).arg("film").arg(&case).arg("--json").output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
-    let flows: Vec<f64> =
-        ["flow_out_x_start_m3_s", "flow_out_x_end_m3_s", "flow_out_y_start_m3_s", "flow_out_y_end_m3_s"]
-            .iter()
-            .map(|k| v[k].as_f64().unwrap())
-            .collect();
-    let gross: f64 = flows.iter().map(|f| f.abs()).sum();
-    let net = flows.iter().sum::<f64>() + v["storage_rate_m3_s"].as_f64().unwrap();
-    assert!(net.abs() <= 1e-9 * gross, "net {net:e}, gross {gross:e}");
+    let v = film_file(&skirt_patch_path());
+    let residual = mass_residual(&v);
+    assert!(residual <= 1e-9, "net over gross flux {residual:e}");
     assert!(v["cavitated_fraction"].as_f64().unwrap() > 0.05, "the case must cavitate: {v}");
 }
