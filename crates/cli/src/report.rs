@@ -13,7 +13,14 @@
 //!   its split, and the minimum gap (not for a `points` design);
 //! * `<sweep>_cycle.svg` when the sweep kept its runs (`--keep-runs`): the
 //!   thrust side's minimum gap and wetted area against crank angle, one line
-//!   per run (the thesis's Figs. 4.4-4.6 style).
+//!   per run (the thesis's Figs. 4.4-4.6 style);
+//! * `<sweep>_dh_over_h.svg` when the kept runs' cycle.csv have the
+//!   `dh_over_h` column: the largest dh/h per integrator step against crank
+//!   angle, one line per run, on a log axis, with the thesis's 5 % (its
+//!   Fig. 5.5).
+//!
+//! A sweep whose sweep.csv has `max_dh_over_h_ca_deg` (pfric since the
+//! dh_over_h column) also gets a `dh/h at (deg)` column in its table.
 //!
 //! The tables depend only on the sweep.csv / sweep.json contents: sweeps are
 //! sorted by name, rows by run id, numbers printed with fixed decimals, and
@@ -103,6 +110,24 @@ const FIGURES: &[(&str, &str, usize)] = &[
     ("max_dh_over_h", "max dh/h", 4),
     ("slap_energy_j", "slap (J)", 4),
 ];
+
+/// The crank angle of the largest dh/h: a table column only for sweeps whose
+/// sweep.csv has it (older sweeps keep their tables as they were).
+const DH_ANGLE: (&str, &str, usize) = ("max_dh_over_h_ca_deg", "dh/h at (deg)", 0);
+
+/// The figures of a study's table: [`FIGURES`], and [`DH_ANGLE`] after
+/// `max dh/h` when the sweep has it.
+fn figures(study: &Study) -> Vec<(&'static str, &'static str, usize)> {
+    let has_angle = study.rows.iter().any(|r| r.cells.contains_key(DH_ANGLE.0));
+    let mut out = Vec::new();
+    for f in FIGURES {
+        out.push(*f);
+        if f.0 == "max_dh_over_h" && has_angle {
+            out.push(DH_ANGLE);
+        }
+    }
+    out
+}
 
 fn fixed(v: Option<f64>, decimals: usize) -> String {
     match v {
@@ -366,6 +391,64 @@ fn cycle_series(path: &Path, col: &str) -> Result<Vec<(f64, f64)>> {
     Ok(out)
 }
 
+/// (crank angle, largest value) of a kept run's cycle.csv column over 2-degree
+/// bins (x - 2, x] at even x: a row's dh/h is the largest over the steps since
+/// the previous row, so the bin maximum keeps every peak where sampling every
+/// second row would drop half of them. None if the file has no such column.
+fn cycle_bin_max(path: &Path, col: &str) -> Result<Option<Vec<(f64, f64)>>> {
+    let mut reader = csv::Reader::from_path(path).with_context(|| format!("reading {}", path.display()))?;
+    let headers = reader.headers()?.clone();
+    let (Some(ica), Some(icol)) = (headers.iter().position(|h| h == "ca_deg"), headers.iter().position(|h| h == col))
+    else {
+        return Ok(None);
+    };
+    let mut bins: BTreeMap<i64, f64> = BTreeMap::new();
+    for record in reader.records() {
+        let record = record.with_context(|| format!("reading {}", path.display()))?;
+        let parse = |i: usize| record.get(i).and_then(|v| v.parse::<f64>().ok()).filter(|v| v.is_finite());
+        if let (Some(x), Some(y)) = (parse(ica), parse(icol)) {
+            let key = (x / 2.0 - 1e-9).ceil() as i64;
+            let e = bins.entry(key).or_insert(y);
+            *e = e.max(y);
+        }
+    }
+    Ok(Some(bins.into_iter().map(|(k, y)| (2.0 * k as f64, y)).collect()))
+}
+
+/// The thesis's Fig. 5.5 for a sweep whose kept runs have the `dh_over_h`
+/// column: dh/h (%) against crank angle, one line per run, log axis, and the
+/// thesis's 5 %. None if no kept run has the column.
+fn dh_chart(study: &Study) -> Result<Option<LineChart>> {
+    let mut series = Vec::new();
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for r in study.rows.iter().filter(|r| r.ok()) {
+        let path = study.dir.join("runs").join(r.run_id.to_string()).join("cycle.csv");
+        if !path.is_file() {
+            continue;
+        }
+        if let Some(pts) = cycle_bin_max(&path, "dh_over_h")? {
+            let pts: Vec<(f64, f64)> = pts.into_iter().map(|(x, y)| (x, 100.0 * y)).collect();
+            for (x, _) in &pts {
+                lo = lo.min(*x);
+                hi = hi.max(*x);
+            }
+            series.push(Series { label: r.text("label").to_string(), points: pts });
+        }
+    }
+    if series.is_empty() {
+        return Ok(None);
+    }
+    series.push(Series { label: "thesis: 5 %".into(), points: vec![(lo, 5.0), (hi, 5.0)] });
+    Ok(Some(LineChart {
+        title: format!("{}: largest dh/h per step (Fig. 5.5)", study.manifest.name),
+        x_label: "crank angle (deg, 360 = firing TDC)".into(),
+        y_label: "dh/h (%), largest over 2 deg".into(),
+        log_y: true,
+        series,
+        ..LineChart::default()
+    }))
+}
+
 /// The per-crank-angle picture of a sweep that kept its runs, if it did.
 fn cycle_charts(study: &Study) -> Result<Option<Vec<LineChart>>> {
     let kept: Vec<(&Row, PathBuf)> = study
@@ -426,7 +509,8 @@ fn study_table(study: &Study) -> String {
     let mut header = vec!["run".to_string(), "label".to_string()];
     header.extend(axis_cols.iter().map(|k| format!("`{k}`")));
     header.extend(point_cols.iter().map(|k| format!("`{k}`")));
-    header.extend(FIGURES.iter().map(|(_, h, _)| h.to_string()));
+    let figs = figures(study);
+    header.extend(figs.iter().map(|(_, h, _)| h.to_string()));
     header.push("periodic".into());
     header.push("status".into());
     let _ = writeln!(s, "| {} |", header.join(" | "));
@@ -435,7 +519,7 @@ fn study_table(study: &Study) -> String {
         let mut cells = vec![r.run_id.to_string(), escape(r.text("label"))];
         cells.extend(axis_cols.iter().map(|k| escape(r.text(k))));
         cells.extend(point_cols.iter().map(|k| escape(r.text(k))));
-        cells.extend(FIGURES.iter().map(|(col, _, d)| fixed(r.num(col).filter(|_| r.ok()), *d)));
+        cells.extend(figs.iter().map(|(col, _, d)| fixed(r.num(col).filter(|_| r.ok()), *d)));
         cells.push(if r.ok() { escape(r.text("periodic")) } else { "-".into() });
         cells.push(escape(r.text("status")));
         let _ = writeln!(s, "| {} |", cells.join(" | "));
@@ -477,7 +561,8 @@ pub fn run(args: &ReportArgs, out: &mut dyn Write) -> Result<()> {
         "# Tables of the validation report\n\nWritten by `pfric report` from the sweeps' sweep.csv; \
          see docs/validation.md for the commands. Friction work per cycle (J) over the last cycle, \
          both skirt sides; `min gap` is the smallest film gap of the cycle on either side and `at` its crank angle; \
-         `max dh/h` the largest relative change of the film thickness in one integrator step; a failed run \
+         `max dh/h` the largest relative change of the film thickness in one integrator step (and, for \
+         sweeps that record it, `dh/h at` its crank angle); a failed run \
          shows `-` and its error below its table.\n\n",
     );
     for study in &studies {
@@ -495,10 +580,35 @@ pub fn run(args: &ReportArgs, out: &mut dyn Write) -> Result<()> {
                 render(&cc, &path, (560 * cc.len() as u32, 420))?;
                 writeln!(out, "wrote {}", path.display())?;
             }
+            if let Some(dh) = dh_chart(study)? {
+                let path = args.out.join(format!("{name}_dh_over_h.{ext}"));
+                render(&[dh], &path, (900, 480))?;
+                writeln!(out, "wrote {}", path.display())?;
+            }
         }
     }
     let path = args.out.join("tables.md");
     std::fs::write(&path, tables).with_context(|| format!("writing {}", path.display()))?;
     writeln!(out, "wrote {} ({} sweeps)", path.display(), studies.len())?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A dh/h spike on an odd degree survives the 2-degree bins (sampling
+    /// every second row, as the gap pictures do, would drop it), each bin
+    /// (x - 2, x] is drawn at its even end, and a cycle.csv without the
+    /// column gives no series.
+    #[test]
+    fn bin_maximum_keeps_odd_degree_peaks() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("cycle.csv");
+        std::fs::write(&path, "ca_deg,dh_over_h\n0,0\n1,0.01\n2,0.02\n3,0.15\n4,0.03\n5,0.01\n").unwrap();
+        let pts = cycle_bin_max(&path, "dh_over_h").unwrap().unwrap();
+        assert_eq!(pts, vec![(0.0, 0.0), (2.0, 0.02), (4.0, 0.15), (6.0, 0.01)]);
+        std::fs::write(&path, "ca_deg,thrust_min_gap_um\n0,10\n").unwrap();
+        assert!(cycle_bin_max(&path, "dh_over_h").unwrap().is_none());
+    }
 }
