@@ -213,3 +213,21 @@ where
     }
     Ok(())
 }
+
+/// Checks a `--formats` list (svg, png; case and a leading dot ignored),
+/// drops empty entries and repeats.
+pub(crate) fn picture_formats(formats: &[String]) -> anyhow::Result<Vec<String>> {
+    let mut out: Vec<String> = Vec::new();
+    for f in formats.iter().map(|f| f.trim().trim_start_matches('.').to_ascii_lowercase()) {
+        match f.as_str() {
+            "" => {}
+            "svg" | "png" => {
+                if !out.contains(&f) {
+                    out.push(f)
+                }
+            }
+            other => anyhow::bail!("--formats: unknown picture format `{other}`; expected svg or png"),
+        }
+    }
+    Ok(out)
+}

@@ -535,25 +535,9 @@ fn study_table(study: &Study) -> String {
     s
 }
 
-fn picture_formats(formats: &[String]) -> Result<Vec<String>> {
-    let mut out: Vec<String> = Vec::new();
-    for f in formats.iter().map(|f| f.trim().trim_start_matches('.').to_ascii_lowercase()) {
-        match f.as_str() {
-            "" => {}
-            "svg" | "png" => {
-                if !out.contains(&f) {
-                    out.push(f)
-                }
-            }
-            other => bail!("--formats: unknown picture format `{other}`; expected svg or png"),
-        }
-    }
-    Ok(out)
-}
-
 /// Runs `pfric report`.
 pub fn run(args: &ReportArgs, out: &mut dyn Write) -> Result<()> {
-    let formats = picture_formats(&args.formats)?;
+    let formats = crate::plot::picture_formats(&args.formats)?;
     let studies = find_studies(&args.dirs)?;
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let oils = OilLibrary::builtin();

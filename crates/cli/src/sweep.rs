@@ -287,23 +287,6 @@ pub fn friction_measure() -> Measure {
     }
 }
 
-/// Checks `--formats` (svg, png) and drops empty entries.
-fn picture_formats(formats: &[String]) -> Result<Vec<String>> {
-    let mut out: Vec<String> = Vec::new();
-    for f in formats.iter().map(|f| f.trim().trim_start_matches('.').to_ascii_lowercase()) {
-        match f.as_str() {
-            "" => {}
-            "svg" | "png" => {
-                if !out.contains(&f) {
-                    out.push(f)
-                }
-            }
-            other => bail!("--formats: unknown picture format `{other}`; expected svg or png"),
-        }
-    }
-    Ok(out)
-}
-
 /// Writes the sensitivity table and pictures of a complete one-at-a-time
 /// sweep into `dir`; returns the ranking lines to print.
 fn write_outputs(dir: &Path, manifest: &Manifest, table: &Table, formats: &[String]) -> Result<Vec<String>> {
@@ -347,7 +330,7 @@ pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<()> {
         return run_merge(m, out);
     }
     let grid_path = args.grid.as_ref().context("a grid file is required")?;
-    let formats = picture_formats(&args.formats)?;
+    let formats = crate::plot::picture_formats(&args.formats)?;
     let shard = match &args.shard {
         Some(s) => Shard::parse(s).map_err(anyhow::Error::msg)?,
         None => Shard::ALL,
@@ -439,7 +422,7 @@ pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<()> {
 
 /// Runs `pfric sweep merge`.
 fn run_merge(args: &MergeArgs, out: &mut dyn Write) -> Result<()> {
-    let formats = picture_formats(&args.formats)?;
+    let formats = crate::plot::picture_formats(&args.formats)?;
     let first = Manifest::read(args.dirs.first().context("name at least one sweep folder")?)?;
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&first.name));
     let (manifest, table, missing) = merge(&args.dirs, &dir)?;

@@ -17,26 +17,9 @@ use pfric_reynolds::{
     Cavitation, FilmModel, FilmProblem, FilmSolver, Grid, NodeField, Smooth, SolverOptions, Start, Storage,
 };
 
-fn check(grid: Grid, cavitation: Cavitation, gap: &[f64], speed: f64, squeeze: &[f64], model: &dyn FilmModel) {
-    let n = grid.len();
-    let options = SolverOptions { cavitation, tolerance: 1e-13, max_iterations: 100, ..Default::default() };
-    let problem = |gap: &'_ [f64]| -> Vec<f64> {
-        let mut s = FilmSolver::new(grid, options).unwrap();
-        let pb = FilmProblem {
-            gap,
-            viscosity: NodeField::Uniform(0.01),
-            speed,
-            storage: Storage::Squeeze(NodeField::PerNode(squeeze)),
-            boundary_pressure: 1e5,
-            cavitation_pressure: 0.9e5,
-            supply: None,
-            model,
-        };
-        s.solve(&pb, Start::Cold).unwrap();
-        s.pressure().to_vec()
-    };
-    let mut solver = FilmSolver::new(grid, options).unwrap();
-    let pb = FilmProblem {
+/// The test film: 0.01 Pa s, 1 bar at the edges, cavitation at 0.9 bar.
+fn film<'a>(gap: &'a [f64], speed: f64, squeeze: &'a [f64], model: &'a dyn FilmModel) -> FilmProblem<'a> {
+    FilmProblem {
         gap,
         viscosity: NodeField::Uniform(0.01),
         speed,
@@ -45,7 +28,19 @@ fn check(grid: Grid, cavitation: Cavitation, gap: &[f64], speed: f64, squeeze: &
         cavitation_pressure: 0.9e5,
         supply: None,
         model,
+    }
+}
+
+fn check(grid: Grid, cavitation: Cavitation, gap: &[f64], speed: f64, squeeze: &[f64], model: &dyn FilmModel) {
+    let n = grid.len();
+    let options = SolverOptions { cavitation, tolerance: 1e-13, max_iterations: 100, ..Default::default() };
+    let problem = |gap: &'_ [f64]| -> Vec<f64> {
+        let mut s = FilmSolver::new(grid, options).unwrap();
+        s.solve(&film(gap, speed, squeeze, model), Start::Cold).unwrap();
+        s.pressure().to_vec()
     };
+    let mut solver = FilmSolver::new(grid, options).unwrap();
+    let pb = film(gap, speed, squeeze, model);
     solver.solve(&pb, Start::Cold).unwrap();
     let p0 = solver.pressure().to_vec();
     let ruptured = |p: &[f64]| p.iter().map(|v| *v <= 0.9e5 + 1e-6).collect::<Vec<_>>();
