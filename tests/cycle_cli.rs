@@ -158,7 +158,7 @@ fn a_failed_run_keeps_its_rows() {
         .arg(case())
         .args(["--out", dir.path().to_str().unwrap(), "--quiet", "--formats", ""])
         .args(["--set", "compliance.model=built-in", "--set", "skirt.clearance_um=15", "--set", "oil.film_um=15"])
-        .args(["--set", "compliance.coupling=fixed-point"])
+        .args(["--set", "compliance.coupling=fixed-point", "--set", "solver.refine_on_failure=false"])
         .output()
         .unwrap();
     assert!(!out.status.success());
@@ -173,6 +173,34 @@ fn a_failed_run_keeps_its_rows() {
     assert!(rows > 10);
     let text = std::fs::read_to_string(dir.path().join("cycle.csv")).unwrap();
     assert_eq!(text.lines().count() as u64, rows + 1);
+}
+
+/// A coupling failure is retried once on a film grid 1.5 times as fine
+/// (`solver.refine_on_failure`, on by default), and the retry is recorded:
+/// the message names both grids, summary.json keeps the first attempt's grid
+/// and error, and the inputs show the refined grid. (The fixed-point coupling
+/// in contact fails on both grids, which makes the retry certain to happen.)
+#[test]
+fn a_coupling_failure_is_retried_on_a_finer_grid_and_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = pfric()
+        .arg("cycle")
+        .arg(case())
+        .args(["--out", dir.path().to_str().unwrap(), "--quiet", "--formats", ""])
+        .args(["--set", "film.axial_nodes=12", "--set", "film.circumferential_nodes=6"])
+        .args(["--set", "skirt.clearance_um=15", "--set", "oil.film_um=15", "--set", "compliance.coupling=fixed-point"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("on the 18 x 9 film grid, after its coupling had failed on 12 x 6"), "{err}");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["first_attempt"]["film_axial_nodes"], 12);
+    assert_eq!(s["first_attempt"]["film_circumferential_nodes"], 6);
+    assert!(s["first_attempt"]["error"].as_str().unwrap().contains("fixed-point iterations"));
+    assert_eq!(s["inputs"]["film.axial_nodes"], 18);
+    assert_eq!(s["inputs"]["film.circumferential_nodes"], 9);
 }
 
 /// Thermal growth: an aluminium skirt at 150-200 C in a cast-iron liner at

@@ -5,13 +5,13 @@
 //! goes to stderr (and only to a terminal); `--quiet` turns it off.
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use pfric_dynamics::cycle::{run, CycleObserver};
+use pfric_dynamics::cycle::{run, CycleError, CycleObserver, CycleResult};
 
 use crate::cycle_case::{build, KEYS};
 use crate::cycle_output::{summary_json, write_cycle_csv, write_plots, write_snapshots, write_summary_json};
@@ -73,17 +73,82 @@ impl CycleObserver for Progress {
     }
 }
 
+/// A run of a case file, with the finer-grid retry of `solver.refine_on_failure`.
+pub struct Attempt {
+    /// The values of the run that produced `result` (the refined grid's, after a retry).
+    pub values: keys::Values,
+    /// Its case.
+    pub case: crate::cycle_case::CycleCase,
+    /// The outcome.
+    pub result: std::result::Result<CycleResult, CycleError>,
+    /// After a retry: the first grid (axial, circumferential nodes) and its error.
+    pub retried_from: Option<([i64; 2], String)>,
+}
+
+/// Whether a failed run failed in the deformation coupling (which a finer
+/// film grid mends, docs/grid-study.md).
+fn coupling_failed(e: &CycleError) -> bool {
+    let mut source: Option<&dyn std::error::Error> = Some(e);
+    while let Some(err) = source {
+        if let Some(pfric_dynamics::DynamicsError::Coupling { .. }) =
+            err.downcast_ref::<pfric_dynamics::DynamicsError>()
+        {
+            return true;
+        }
+        source = err.source();
+    }
+    false
+}
+
+/// Film grid of the retry: 1.5 times as many nodes each way.
+fn refined(nodes: i64) -> i64 {
+    (nodes * 3 + 1) / 2
+}
+
+/// Reads `file` with `sets`, runs it, and, when the run fails in the
+/// deformation coupling and `solver.refine_on_failure` is on, runs it once
+/// more on a film grid 1.5 times as fine each way (a coarse grid's rupture
+/// boundary can keep switching nodes with every coupling iterate; the finer
+/// grid converges, docs/grid-study.md). The retry is recorded, never hidden.
+///
+/// `values` and `case` are `file` read with `sets` and built (the caller
+/// has them already); the snapshots asked for are the case's.
+pub fn run_case(
+    file: &Path,
+    sets: &[(String, String)],
+    values: keys::Values,
+    case: crate::cycle_case::CycleCase,
+    observer: &mut dyn CycleObserver,
+) -> Result<Attempt> {
+    let snapshots = case.options.snapshots_deg.clone();
+    let result = run(&case.engine, &case.options, observer);
+    let first = match result {
+        Err(e) if coupling_failed(&e) && values.bool("solver.refine_on_failure") => e,
+        result => return Ok(Attempt { values, case, result, retried_from: None }),
+    };
+    let grid = [values.int("film.axial_nodes"), values.int("film.circumferential_nodes")];
+    let mut finer = sets.to_vec();
+    finer.push(("film.axial_nodes".into(), refined(grid[0]).to_string()));
+    finer.push(("film.circumferential_nodes".into(), refined(grid[1]).to_string()));
+    let values = keys::read(KEYS, file, &finer)
+        .with_context(|| format!("the retry on a finer film grid after: {}", error_chain(&first)))?;
+    let mut case = build(&values)?;
+    case.options.snapshots_deg = snapshots;
+    let result = run(&case.engine, &case.options, observer);
+    Ok(Attempt { values, case, result, retried_from: Some((grid, error_chain(&first))) })
+}
+
 /// Runs `pfric cycle`.
 pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
     let sets = parse_sets(&args.set)?;
-    let values = keys::read(KEYS, &args.case, &sets)?;
-    let mut case = build(&values)?;
-    case.options.snapshots_deg = args.snapshots.clone();
     for s in &args.snapshots {
         if !(0.0..=720.0).contains(s) {
             anyhow::bail!("--snapshots {s}: crank angles must lie within 0..720 deg");
         }
     }
+    let values = keys::read(KEYS, &args.case, &sets)?;
+    let mut case = build(&values)?;
+    case.options.snapshots_deg = args.snapshots.clone();
     let formats: Vec<&str> = args.formats.iter().map(|s| s.trim()).filter(|s| !s.is_empty()).collect();
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&case.name));
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
@@ -98,7 +163,7 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
     });
     let mut progress = Progress { bar, max_cycles: case.options.max_cycles };
     let t0 = Instant::now();
-    let result = run(&case.engine, &case.options, &mut progress);
+    let Attempt { values, case, result, retried_from } = run_case(&args.case, &sets, values, case, &mut progress)?;
     let wall = t0.elapsed().as_secs_f64();
     if let Some(b) = &progress.bar {
         b.finish_and_clear();
@@ -113,6 +178,13 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
         .map(|(k, v)| (k.to_string(), serde_json::to_value(v).unwrap_or(serde_json::Value::Null)))
         .collect();
     extra.insert("inputs".into(), given.into());
+    if let Some((grid, error)) = &retried_from {
+        let mut retry = serde_json::Map::new();
+        retry.insert("film_axial_nodes".into(), grid[0].into());
+        retry.insert("film_circumferential_nodes".into(), grid[1].into());
+        retry.insert("error".into(), error.clone().into());
+        extra.insert("first_attempt".into(), retry.into());
+    }
     let result = match result {
         Ok(r) => r,
         Err(e) => {
@@ -134,9 +206,19 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
             failed.extend(extra);
             let path = dir.join("summary.json");
             std::fs::write(&path, serde_json::to_string_pretty(&serde_json::Value::Object(failed))?)?;
+            let retry = match &retried_from {
+                Some((grid, _)) => format!(
+                    " on the {} x {} film grid, after its coupling had failed on {} x {} (summary.json: first_attempt)",
+                    values.int("film.axial_nodes"),
+                    values.int("film.circumferential_nodes"),
+                    grid[0],
+                    grid[1]
+                ),
+                None => String::new(),
+            };
             return Err(anyhow::Error::new(e).context(format!(
-                "{}: the cycle failed (summary.json in {} records it, cycle.csv keeps the rows computed so far); try \
-                 a smaller solver.max_step_deg, a looser solver.rtol or a finer film grid",
+                "{}: the cycle failed{retry} (summary.json in {} records it, cycle.csv keeps the rows computed so \
+                 far); try a smaller solver.max_step_deg, a looser solver.rtol or a finer film grid",
                 values.file.display(),
                 dir.display()
             )));
@@ -150,6 +232,16 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
     let s = summary_json(&result, extra);
     let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
     writeln!(out, "pfric cycle {}  ->  {}", values.file.display(), dir.display())?;
+    if let Some((grid, _)) = &retried_from {
+        writeln!(
+            out,
+            "  the deformation coupling failed on the {} x {} film grid (summary.json: first_attempt); re-ran on {} x {}",
+            grid[0],
+            grid[1],
+            values.int("film.axial_nodes"),
+            values.int("film.circumferential_nodes")
+        )?;
+    }
     writeln!(
         out,
         "  friction work   {:9.3} J per cycle (hydrodynamic {:.3}, contact {:.3}; thrust {:.3}, anti-thrust {:.3})",

@@ -137,6 +137,7 @@ pub static KEYS: &[KeySpec] = &[
     real("solver.periodic_tolerance_um", 1e-4, 100.0, UM, "um", D::Real(0.5), "Cycles are periodic when e_t, e_b repeat within this."),
     real("solver.output_step_deg", 0.1, 10.0, 1.0, "deg", D::Real(1.0), "Output step (must divide 720)."),
     real("solver.max_step_deg", 0.01, 30.0, 1.0, "deg", D::Real(2.0), "Largest integrator step."),
+    KeySpec { path: "solver.refine_on_failure", kind: Kind::Bool, unit: "-", default: D::Bool(true), doc: "When the deformation coupling fails to converge, run the case once more on a film grid 1.5 times as fine each way (recorded in summary.json as `first_attempt`, and in the film_*_nodes figures)." },
     real("solver.max_dh_over_h", 0.001, 10.0, 1.0, "-", D::Real(0.1), "Largest relative change of the film thickness in one integrator step (the thesis's dh/h control, Eq. 5.31; 10 practically turns it off)."),
 ];
 

@@ -159,6 +159,7 @@ fn json_number(v: f64) -> Value {
 /// `peak_contact_pressure_mpa`, `slap_energy_j`, `max_dh_over_h`,
 /// `max_dh_over_h_ca_deg`,
 /// `cycles_to_periodic`, `periodic`, `last_cycle_change_um`, `imep_kpa`,
+/// `film_axial_nodes`, `film_circumferential_nodes` (the grid run),
 /// `cycle_changes_um` (one per cycle run, `null` for the first, which has
 /// nothing to compare with), `output_rows`, `snapshots`, and the counters
 /// `reynolds_solves`, `factorizations`, `film_newton_iterations`,
@@ -196,6 +197,8 @@ pub fn summary_json(result: &CycleResult, extra: Map<String, Value>) -> Value {
     real("bdf_steps_per_cycle", c.bdf_steps as f64 / cycles);
     let counts = [
         ("cycles_to_periodic", s.cycles_to_periodic),
+        ("film_axial_nodes", s.film_nodes[0]),
+        ("film_circumferential_nodes", s.film_nodes[1]),
         ("output_rows", result.rows.len()),
         ("snapshots", result.snapshots.len()),
         ("reynolds_solves", c.reynolds_solves),
@@ -938,6 +941,7 @@ mod tests {
             slap_energy: 0.02,
             max_dh_over_h: 0.08,
             max_dh_over_h_ca_deg: 372.5,
+            film_nodes: [6, 4],
             cycles_to_periodic: 3,
             periodic: true,
             last_cycle_change: 2.0e-8,
@@ -1095,6 +1099,8 @@ mod tests {
         assert_relative_eq!(f("slap_energy_j"), 0.02);
         assert_relative_eq!(f("max_dh_over_h"), 0.08);
         assert_relative_eq!(f("max_dh_over_h_ca_deg"), 372.5);
+        assert_eq!(json["film_axial_nodes"], 6);
+        assert_eq!(json["film_circumferential_nodes"], 4);
         assert_relative_eq!(f("last_cycle_change_um"), 0.02, max_relative = 1e-12);
         assert_eq!(json["cycles_to_periodic"], 3);
         assert_eq!(json["periodic"], true);

@@ -227,10 +227,14 @@ impl EngineRunner {
 
 impl Runner for EngineRunner {
     fn run(&self, run: &RunSpec) -> std::result::Result<Figures, String> {
-        let values = keys::read(KEYS, &self.base, &to_sets(&run.overrides)).map_err(|e| format!("{e:#}"))?;
+        let sets = to_sets(&run.overrides);
+        let values = keys::read(KEYS, &self.base, &sets).map_err(|e| format!("{e:#}"))?;
         let case = build(&values).map_err(|e| format!("{e:#}"))?;
-        let result = pfric_dynamics::cycle::run(&case.engine, &case.options, &mut Silent)
-            .map_err(|e| crate::cycle::error_chain(&e));
+        // A coupling failure is retried on a finer film grid (with
+        // solver.refine_on_failure); the grid run is in the figures.
+        let attempt =
+            crate::cycle::run_case(&self.base, &sets, values, case, &mut Silent).map_err(|e| format!("{e:#}"))?;
+        let result = attempt.result.map_err(|e| crate::cycle::error_chain(&e));
         self.keep(run, &result)?;
         let result = result?;
         Ok(figures_of(&summary_json(&result, Map::new()), &self.figures))

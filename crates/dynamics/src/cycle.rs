@@ -413,6 +413,8 @@ pub struct CycleSummary {
     pub last_cycle_change: f64,
     /// Indicated mean effective pressure of the pressure trace, Pa.
     pub imep: f64,
+    /// The film grid of each side the run used: axial, circumferential nodes.
+    pub film_nodes: [usize; 2],
 }
 
 /// Work counters of a run.
@@ -1152,7 +1154,11 @@ pub fn run(
     let mut changes = Vec::new();
     let mut result_rows = Vec::new();
     let mut snapshots = Vec::new();
-    let mut summary = CycleSummary { imep: case.pressure.imep(), ..Default::default() };
+    let mut summary = CycleSummary {
+        imep: case.pressure.imep(),
+        film_nodes: [case.film.axial_nodes, case.film.circumferential_nodes],
+        ..Default::default()
+    };
     let mut t0 = 0.0;
     let (mut bdf_steps, mut bdf_rejected) = (0, 0);
     for cycle in 1..=options.max_cycles {
