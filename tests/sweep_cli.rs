@@ -105,6 +105,12 @@ fn a_failing_run_does_not_stop_the_sweep_and_jobs_do_not_change_results() {
     assert_eq!(cell(header, &rows[0], "oil.grade"), "SAE-40", "the base value of a column a point does not set");
     assert_eq!(cell(header, &rows[2], "status"), "failed");
     assert!(cell(header, &rows[2], "error").contains("did not converge"), "{:?}", rows[2]);
+    // A coupling failure is retried once on a grid 1.5 times as fine
+    // (solver.refine_on_failure), which fails here too: the error names both.
+    assert!(cell(header, &rows[2], "error").starts_with("on the 15 x 9 film grid: "), "{:?}", rows[2]);
+    assert!(cell(header, &rows[2], "error").contains("; the first attempt, on 10 x 6: "), "{:?}", rows[2]);
+    assert_eq!(cell(header, &rows[0], "first_attempt"), "", "a run that was not retried");
+    assert_eq!(cell(header, &rows[0], "film_axial_nodes"), "10");
     assert_eq!(cell(header, &rows[2], "friction_work_j"), "");
     // --keep-runs: each run's own outputs, as pfric cycle writes them.
     let runs = dir.path().join("jobs2/runs");
@@ -117,6 +123,8 @@ fn a_failing_run_does_not_stop_the_sweep_and_jobs_do_not_change_results() {
         serde_json::from_str(&std::fs::read_to_string(runs.join("2/summary.json")).unwrap()).unwrap();
     assert_eq!(s["status"], "failed");
     assert_eq!(s["error"].as_str().unwrap(), cell(header, &rows[2], "error"));
+    assert_eq!(s["first_attempt"]["film_axial_nodes"], 10);
+    assert_eq!(s["first_attempt"]["film_circumferential_nodes"], 6);
 }
 
 #[test]

@@ -85,6 +85,25 @@ pub struct Attempt {
     pub retried_from: Option<([i64; 2], String)>,
 }
 
+impl Attempt {
+    /// summary.json's `first_attempt` after a retry: the first grid's
+    /// `film_axial_nodes`, `film_circumferential_nodes` and its `error`.
+    pub fn first_attempt_json(&self) -> Option<serde_json::Value> {
+        let (grid, error) = self.retried_from.as_ref()?;
+        Some(serde_json::json!({
+            "film_axial_nodes": grid[0],
+            "film_circumferential_nodes": grid[1],
+            "error": error,
+        }))
+    }
+
+    /// The same in one line, for a sweep.csv cell: `20 x 10: <error>`.
+    pub fn first_attempt_text(&self) -> Option<String> {
+        let (grid, error) = self.retried_from.as_ref()?;
+        Some(format!("{} x {}: {error}", grid[0], grid[1]))
+    }
+}
+
 /// Whether a failed run failed in the deformation coupling (which a finer
 /// film grid mends, docs/grid-study.md).
 fn coupling_failed(e: &CycleError) -> bool {
@@ -163,7 +182,9 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
     });
     let mut progress = Progress { bar, max_cycles: case.options.max_cycles };
     let t0 = Instant::now();
-    let Attempt { values, case, result, retried_from } = run_case(&args.case, &sets, values, case, &mut progress)?;
+    let attempt = run_case(&args.case, &sets, values, case, &mut progress)?;
+    let first_attempt = attempt.first_attempt_json();
+    let Attempt { values, case, result, retried_from } = attempt;
     let wall = t0.elapsed().as_secs_f64();
     if let Some(b) = &progress.bar {
         b.finish_and_clear();
@@ -178,12 +199,8 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
         .map(|(k, v)| (k.to_string(), serde_json::to_value(v).unwrap_or(serde_json::Value::Null)))
         .collect();
     extra.insert("inputs".into(), given.into());
-    if let Some((grid, error)) = &retried_from {
-        let mut retry = serde_json::Map::new();
-        retry.insert("film_axial_nodes".into(), grid[0].into());
-        retry.insert("film_circumferential_nodes".into(), grid[1].into());
-        retry.insert("error".into(), error.clone().into());
-        extra.insert("first_attempt".into(), retry.into());
+    if let Some(first) = first_attempt {
+        extra.insert("first_attempt".into(), first);
     }
     let result = match result {
         Ok(r) => r,

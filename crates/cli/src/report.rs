@@ -511,6 +511,12 @@ fn study_table(study: &Study) -> String {
     header.extend(point_cols.iter().map(|k| format!("`{k}`")));
     let figs = figures(study);
     header.extend(figs.iter().map(|(_, h, _)| h.to_string()));
+    // The film grid, for sweeps that record it (a run retried on a finer
+    // grid after a coupling failure differs from the others).
+    let has_grid = study.rows.iter().any(|r| r.cells.contains_key("film_axial_nodes"));
+    if has_grid {
+        header.push("film grid".into());
+    }
     header.push("periodic".into());
     header.push("status".into());
     let _ = writeln!(s, "| {} |", header.join(" | "));
@@ -520,9 +526,30 @@ fn study_table(study: &Study) -> String {
         cells.extend(axis_cols.iter().map(|k| escape(r.text(k))));
         cells.extend(point_cols.iter().map(|k| escape(r.text(k))));
         cells.extend(figs.iter().map(|(col, _, d)| fixed(r.num(col).filter(|_| r.ok()), *d)));
+        if has_grid {
+            cells.push(if r.ok() {
+                format!("{} x {}", escape(r.text("film_axial_nodes")), escape(r.text("film_circumferential_nodes")))
+            } else {
+                "-".into()
+            });
+        }
         cells.push(if r.ok() { escape(r.text("periodic")) } else { "-".into() });
         cells.push(escape(r.text("status")));
         let _ = writeln!(s, "| {} |", cells.join(" | "));
+    }
+    let retried: Vec<&Row> = study.rows.iter().filter(|r| r.ok() && !r.text("first_attempt").is_empty()).collect();
+    if !retried.is_empty() {
+        let _ =
+            writeln!(s, "\nRuns re-run on a finer film grid after the coupling failed (`solver.refine_on_failure`):\n");
+        for r in retried {
+            let _ = writeln!(
+                s,
+                "- run {} ({}): first on {}",
+                r.run_id,
+                escape(r.text("label")),
+                escape(r.text("first_attempt"))
+            );
+        }
     }
     let failed: Vec<&Row> = study.rows.iter().filter(|r| !r.ok()).collect();
     if !failed.is_empty() {
@@ -546,7 +573,9 @@ pub fn run(args: &ReportArgs, out: &mut dyn Write) -> Result<()> {
          see docs/validation.md for the commands. Friction work per cycle (J) over the last cycle, \
          both skirt sides; `min gap` is the smallest film gap of the cycle on either side and `at` its crank angle; \
          `max dh/h` the largest relative change of the film thickness in one integrator step (and, for \
-         sweeps that record it, `dh/h at` its crank angle); a failed run \
+         sweeps that record it, `dh/h at` its crank angle); `film grid` (for sweeps that record it) is the \
+         axial x circumferential film nodes per side of the run, and a run re-run on a finer grid after its \
+         coupling failed is listed below its table with its first error; a failed run \
          shows `-` and its error below its table.\n\n",
     );
     for study in &studies {
@@ -594,5 +623,51 @@ mod tests {
         assert_eq!(pts, vec![(0.0, 0.0), (2.0, 0.02), (4.0, 0.15), (6.0, 0.01)]);
         std::fs::write(&path, "ca_deg,thrust_min_gap_um\n0,10\n").unwrap();
         assert!(cycle_bin_max(&path, "dh_over_h").unwrap().is_none());
+    }
+
+    /// A sweep that records the film grid gets a `film grid` column, and a
+    /// run re-run on a finer grid is listed with its first attempt; a sweep
+    /// without the columns keeps its table as it was.
+    #[test]
+    fn a_retried_run_is_listed_with_its_first_grid() {
+        let row = |id: usize, label: &str, grid: [&str; 2], first: &str| {
+            let mut cells: BTreeMap<String, String> = [
+                ("label", label),
+                ("friction_work_j", "12.5"),
+                ("film_axial_nodes", grid[0]),
+                ("film_circumferential_nodes", grid[1]),
+                ("first_attempt", first),
+                ("status", "ok"),
+                ("periodic", "true"),
+            ]
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect();
+            cells.insert("x.y".into(), id.to_string());
+            Row { run_id: id, cells }
+        };
+        let manifest = Manifest {
+            name: "s".into(),
+            design: "full-factorial".into(),
+            axes: vec![ManifestAxis { key: "x.y".into(), label: "x".into() }],
+            runs: Vec::new(),
+        };
+        let rows = vec![
+            row(0, "x=0", ["30", "15"], "20 x 10: skirt deformation did not converge"),
+            row(1, "x=1", ["20", "10"], ""),
+        ];
+        let study = Study { dir: PathBuf::new(), manifest, rows };
+        let table = study_table(&study);
+        assert!(table.contains("| film grid | periodic | status |"), "{table}");
+        assert!(table.contains("| 30 x 15 | true | ok |"), "{table}");
+        assert!(table.contains("| 20 x 10 | true | ok |"), "{table}");
+        assert!(table.contains("- run 0 (x=0): first on 20 x 10: skirt deformation did not converge\n"), "{table}");
+        assert!(!table.contains("- run 1"), "{table}");
+        let mut old = study;
+        for r in &mut old.rows {
+            r.cells.retain(|k, _| !k.starts_with("film_") && k != "first_attempt");
+        }
+        let table = study_table(&old);
+        assert!(!table.contains("film grid") && !table.contains("finer film grid"), "{table}");
     }
 }

@@ -159,13 +159,19 @@ const LEAD_FIGURES: [&str; 9] = [
     "periodic",
 ];
 
-/// The figure columns: every scalar of summary.json, the friction figures
-/// first, then the others in alphabetical order.
+/// The figure column of a run retried on a finer film grid
+/// (`solver.refine_on_failure`): the first grid and its error, in one line;
+/// empty for a run that was not retried.
+const FIRST_ATTEMPT: &str = "first_attempt";
+
+/// The figure columns: every scalar of summary.json and [`FIRST_ATTEMPT`],
+/// the friction figures first, then the others in alphabetical order.
 fn figure_names() -> Vec<String> {
     match summary_json(&CycleResult::default(), Map::new()) {
         Json::Object(m) => {
             let mut names: Vec<String> =
                 m.into_iter().filter(|(_, v)| !(v.is_array() || v.is_object())).map(|(k, _)| k).collect();
+            names.push(FIRST_ATTEMPT.to_string());
             names.sort_by_key(|n| (LEAD_FIGURES.iter().position(|l| l == n).unwrap_or(LEAD_FIGURES.len()), n.clone()));
             names
         }
@@ -197,7 +203,12 @@ struct EngineRunner {
 }
 
 impl EngineRunner {
-    fn keep(&self, run: &RunSpec, result: &std::result::Result<CycleResult, String>) -> Result<(), String> {
+    fn keep(
+        &self,
+        run: &RunSpec,
+        result: &std::result::Result<CycleResult, String>,
+        first_attempt: Option<Json>,
+    ) -> Result<(), String> {
         let Some(root) = &self.keep else { return Ok(()) };
         let dir = root.join(run.id.to_string());
         let io = |e: anyhow::Error| format!("keeping run {} in {}: {e:#}", run.id, dir.display());
@@ -208,6 +219,9 @@ impl EngineRunner {
         let inputs: Map<String, Json> =
             run.overrides.iter().map(|(k, v)| (k.clone(), serde_json::to_value(v).unwrap_or(Json::Null))).collect();
         extra.insert("overrides".into(), inputs.into());
+        if let Some(first) = first_attempt {
+            extra.insert("first_attempt".into(), first);
+        }
         match result {
             Ok(r) => {
                 extra.insert("status".into(), if r.summary.periodic { "ok" } else { "not-periodic" }.into());
@@ -234,10 +248,25 @@ impl Runner for EngineRunner {
         // solver.refine_on_failure); the grid run is in the figures.
         let attempt =
             crate::cycle::run_case(&self.base, &sets, values, case, &mut Silent).map_err(|e| format!("{e:#}"))?;
-        let result = attempt.result.map_err(|e| crate::cycle::error_chain(&e));
-        self.keep(run, &result)?;
+        let (first_json, first_text) = (attempt.first_attempt_json(), attempt.first_attempt_text());
+        let grid = [attempt.values.int("film.axial_nodes"), attempt.values.int("film.circumferential_nodes")];
+        let result = attempt.result.map_err(|e| match &first_text {
+            // A failed run's figures are empty, so the error names both attempts.
+            Some(first) => format!(
+                "on the {} x {} film grid: {}; the first attempt, on {first}",
+                grid[0],
+                grid[1],
+                crate::cycle::error_chain(&e)
+            ),
+            None => crate::cycle::error_chain(&e),
+        });
+        self.keep(run, &result, first_json)?;
         let result = result?;
-        Ok(figures_of(&summary_json(&result, Map::new()), &self.figures))
+        let mut figures = figures_of(&summary_json(&result, Map::new()), &self.figures);
+        if let Some(text) = first_text {
+            figures.insert(FIRST_ATTEMPT.to_string(), Figure::Text(text));
+        }
+        Ok(figures)
     }
 }
 
