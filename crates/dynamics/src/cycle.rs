@@ -212,9 +212,7 @@ impl Stiffness {
         }
         let mut defect = Mat::<f64>::identity(nf, nf);
         matmul(defect.as_mut(), Accum::Add, cff.as_ref(), k.as_ref(), -1.0, Par::Seq);
-        let worst = (0..nf)
-            .flat_map(|j| defect.col(j).iter().copied().collect::<Vec<_>>())
-            .fold(0.0, |m: f64, v| m.max(v.abs()));
+        let worst = (0..nf).flat_map(|j| defect.col(j).iter()).fold(0.0_f64, |m, v| m.max(v.abs()));
         (worst <= Self::MAX_DEFECT).then_some(Self { free, held, k })
     }
 }
