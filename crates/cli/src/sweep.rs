@@ -317,6 +317,7 @@ pub fn friction_measure() -> Measure {
         total: "friction_work_j".into(),
         parts: vec!["friction_work_hydro_j".into(), "friction_work_contact_j".into()],
         unit: "J".into(),
+        note: Some(FIRST_ATTEMPT.into()),
     }
 }
 

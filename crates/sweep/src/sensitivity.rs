@@ -24,6 +24,10 @@ pub struct Measure {
     pub parts: Vec<String>,
     /// Unit of the figures, for headings ("J").
     pub unit: String,
+    /// A text column whose non-empty cells are listed under their axis's
+    /// table in `sensitivity.md` (e.g. a run re-run on a finer grid), so a
+    /// number that came about differently from its neighbours says so.
+    pub note: Option<String>,
 }
 
 /// One run's figures in the table.
@@ -39,6 +43,8 @@ pub struct Point {
     pub parts: Vec<Option<f64>>,
     /// Total relative to the base run's, percent.
     pub change_pct: Option<f64>,
+    /// The run's [`Measure::note`] cell (empty: none).
+    pub note: String,
 }
 
 /// One step of an axis.
@@ -88,7 +94,7 @@ pub struct Sensitivity {
 
 impl PartialEq for Measure {
     fn eq(&self, o: &Self) -> bool {
-        self.total == o.total && self.parts == o.parts && self.unit == o.unit
+        self.total == o.total && self.parts == o.parts && self.unit == o.unit && self.note == o.note
     }
 }
 
@@ -100,6 +106,7 @@ fn point(table: &Table, rows: &HashMap<usize, usize>, id: usize, measure: &Measu
             total: None,
             parts: vec![None; measure.parts.len()],
             change_pct: None,
+            note: String::new(),
         };
     };
     let status = table.get(r, "status").to_string();
@@ -110,7 +117,8 @@ fn point(table: &Table, rows: &HashMap<usize, usize>, id: usize, measure: &Measu
         (Some(t), Some(b)) if b != 0.0 => Some((t - b) / b * 100.0),
         _ => None,
     };
-    Point { run_id: id, status, total, parts: measure.parts.iter().map(|p| num(p)).collect(), change_pct }
+    let note = measure.note.as_deref().map(|c| table.get(r, c).trim().to_string()).unwrap_or_default();
+    Point { run_id: id, status, total, parts: measure.parts.iter().map(|p| num(p)).collect(), change_pct, note }
 }
 
 /// The table of a one-at-a-time sweep from its manifest and rows.
@@ -316,6 +324,14 @@ impl Sensitivity {
                 );
                 let _ = writeln!(out, "{line}");
             }
+            let notes: Vec<&Step> = a.steps.iter().filter(|s| !s.point.note.is_empty()).collect();
+            if let (Some(column), false) = (&m.note, notes.is_empty()) {
+                let _ = writeln!(out, "\nNotes (`{column}`):\n");
+                for s in notes {
+                    let _ =
+                        writeln!(out, "- run {} ({}): {}", s.point.run_id, s.value, s.point.note.replace('\n', " "));
+                }
+            }
         }
         out
     }
@@ -365,10 +381,12 @@ mod tests {
             return Err("no such oil".into());
         }
         let (h, c) = (x + if grade == "A" { 0.5 } else { 0.0 }, 4.0 / y);
+        let note = if x == 3.0 { "re-run on a finer grid" } else { "" };
         Ok(Figures::from([
             ("w".into(), Figure::Real(h + c)),
             ("wh".into(), Figure::Real(h)),
             ("wc".into(), Figure::Real(c)),
+            ("note".into(), Figure::Text(note.into())),
         ]))
     }
 
@@ -394,9 +412,14 @@ mod tests {
             tool: "test".into(),
             files: (g.clone(), dir.path().join("b.toml")),
         };
-        let figs = vec!["w".to_string(), "wh".to_string(), "wc".to_string()];
+        let figs = vec!["w".to_string(), "wh".to_string(), "wc".to_string(), "note".to_string()];
         let report = run(&plan, &figs, &model, &mut Quiet, &options).unwrap();
-        let measure = Measure { total: "w".into(), parts: vec!["wh".into(), "wc".into()], unit: "J".into() };
+        let measure = Measure {
+            total: "w".into(),
+            parts: vec!["wh".into(), "wc".into()],
+            unit: "J".into(),
+            note: Some("note".into()),
+        };
         let s = sensitivity(&report.manifest, &report.table, &measure).unwrap();
         // Base: x = 2, y = 2: w = 4.
         assert_eq!(s.base.total, Some(4.0));
@@ -433,6 +456,10 @@ mod tests {
             "{md}"
         );
         assert!(md.contains("| 100 | C | 8 | failed | - | - | - | - |"), "{md}");
+        // The note column: only the x = 3 run has one, listed under x's table.
+        assert_eq!(x[2].point.note, "re-run on a finer grid");
+        assert_eq!(md.matches("- run ").count(), 1, "{md}");
+        assert!(md.contains("\nNotes (`note`):\n\n- run 3 (3): re-run on a finer grid\n"), "{md}");
         // Not for other designs.
         let mut m = report.manifest.clone();
         m.design = Design::FullFactorial;
