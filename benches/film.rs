@@ -4,10 +4,6 @@
 //!   film's five-point system, for the grid's nested-dissection multifrontal
 //!   LU and for faer's sparse LU (supernodal and simplicial), at 40x24, 80x48
 //!   and 160x96 nodes.
-//! * `many_rhs/*`: 32 right-hand sides solved with one nested-dissection
-//!   factorisation, one column at a time against all at once
-//!   (`SparseLu::solve_many_in_place`, as the film sensitivity dp/dh solves
-//!   one column per node), at 30x15 (a fine skirt side) and 80x48.
 //! * `steady/*`: a whole steady solve of a converging-diverging film that
 //!   cavitates (about half its area), `jfo` and `reynolds`, cold (from
 //!   nothing) and warm (from the previous step's solution after the gap
@@ -156,41 +152,5 @@ fn steady(c: &mut Criterion) {
     group.finish();
 }
 
-fn many_rhs(c: &mut Criterion) {
-    const K: usize = 32;
-    let mut group = c.benchmark_group("many_rhs");
-    for (nx, ny) in [(30, 15), (80, 48)] {
-        let (n, cp, ri, vals, coords) = film_matrix(nx, ny);
-        let layout = GridLayout { period_x: None, period_y: None };
-        let mut lu = SparseLu::new(n, cp, ri, LuKernel::NestedDissection, Some((&coords, layout)));
-        lu.values.copy_from_slice(&vals);
-        lu.factorize().unwrap();
-        // Unit columns, like the sensitivity's few-entry right-hand sides.
-        let fill = |rhs: &mut [f64]| {
-            rhs.iter_mut().for_each(|v| *v = 0.0);
-            for c in 0..K {
-                rhs[c * n + (c * 7919) % n] = 1.0;
-            }
-        };
-        let mut rhs = vec![0.0; n * K];
-        let label = format!("{nx}x{ny}");
-        group.bench_with_input(BenchmarkId::new("one-at-a-time", &label), &(), |b, _| {
-            b.iter(|| {
-                fill(&mut rhs);
-                for column in rhs.chunks_mut(n) {
-                    lu.solve_in_place(column).unwrap();
-                }
-            })
-        });
-        group.bench_with_input(BenchmarkId::new("blocked", &label), &(), |b, _| {
-            b.iter(|| {
-                fill(&mut rhs);
-                lu.solve_many_in_place(&mut rhs, K).unwrap();
-            })
-        });
-    }
-    group.finish();
-}
-
-criterion_group!(benches, factor_solve, many_rhs, steady);
+criterion_group!(benches, factor_solve, steady);
 criterion_main!(benches);

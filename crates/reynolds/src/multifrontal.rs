@@ -30,11 +30,9 @@
 //! set stays small and a numeric factorisation allocates nothing.
 
 use faer::linalg::matmul::matmul;
-use faer::linalg::triangular_solve::{
-    solve_lower_triangular_in_place, solve_unit_lower_triangular_in_place, solve_upper_triangular_in_place,
-};
+use faer::linalg::triangular_solve::{solve_lower_triangular_in_place, solve_unit_lower_triangular_in_place};
 use faer::prelude::{Reborrow, ReborrowMut};
-use faer::{Accum, MatMut, MatRef, Par};
+use faer::{Accum, MatMut, Par};
 
 /// A pivot too small to eliminate without pivoting (at this unknown).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -80,9 +78,6 @@ pub struct Multifrontal {
     /// Schur complements waiting for their parent (postorder stack).
     updates: Vec<f64>,
     update_starts: Vec<usize>,
-    /// Pivot and boundary blocks of [`Multifrontal::solve_many_in_place`]
-    /// (`2 x largest front x right-hand sides`), grown on first use.
-    block: Vec<f64>,
 }
 
 /// Grid position of an unknown, and how the grid wraps.
@@ -213,7 +208,6 @@ impl Multifrontal {
             front_ws: vec![0.0; max_f * max_f],
             updates: Vec::with_capacity(max_depth),
             update_starts: Vec::with_capacity(64),
-            block: Vec::new(),
         }
     }
 
@@ -379,83 +373,6 @@ impl Multifrontal {
             }
             for (l, &v) in front.vars[..s].iter().enumerate() {
                 rhs[v] = w[l];
-            }
-        }
-    }
-
-    /// Solves `A X = B` in place for `k` right-hand sides at once (`rhs`
-    /// column-major, `n x k`) with the last factorisation. Per front, the
-    /// pivot rows of the block are gathered and
-    ///
-    /// ```text
-    /// forward:   W = L11^-1 W,   B_boundary -= L21 W
-    /// backward:  W -= U12 X_boundary,   W = U11^-1 W
-    /// ```
-    ///
-    /// by faer's triangular solves and GEMM, so each front's factors are read
-    /// once per block rather than once per column (the film sensitivity
-    /// solves one column per grid node). Allocates only when `k` exceeds
-    /// every earlier call's.
-    pub fn solve_many_in_place(&mut self, rhs: &mut [f64], k: usize) {
-        let n = self.n;
-        assert_eq!(rhs.len(), n * k, "solve_many_in_place: rhs must hold n x k values");
-        let max_f = self.work.len();
-        if self.block.len() < 2 * max_f * k {
-            self.block.resize(2 * max_f * k, 0.0);
-        }
-        let (wbuf, tbuf) = self.block.split_at_mut(max_f * k);
-        for front in &self.fronts {
-            let (f, s) = (front.vars.len(), front.s);
-            let b = f - s;
-            let panel = MatRef::from_column_major_slice(&front.factor[..f * s], f, s);
-            let (l11, l21) = panel.split_at_row(s);
-            let mut w = MatMut::from_column_major_slice_mut(&mut wbuf[..s * k], s, k);
-            for c in 0..k {
-                for (l, &v) in front.vars[..s].iter().enumerate() {
-                    w[(l, c)] = rhs[v + c * n];
-                }
-            }
-            solve_unit_lower_triangular_in_place(l11, w.rb_mut(), Par::Seq);
-            if b > 0 {
-                let mut t = MatMut::from_column_major_slice_mut(&mut tbuf[..b * k], b, k);
-                matmul(t.rb_mut(), Accum::Replace, l21, w.rb(), 1.0, Par::Seq);
-                for c in 0..k {
-                    for (j, &v) in front.vars[s..].iter().enumerate() {
-                        rhs[v + c * n] -= t[(j, c)];
-                    }
-                }
-            }
-            for c in 0..k {
-                for (l, &v) in front.vars[..s].iter().enumerate() {
-                    rhs[v + c * n] = w[(l, c)];
-                }
-            }
-        }
-        for front in self.fronts.iter().rev() {
-            let (f, s) = (front.vars.len(), front.s);
-            let b = f - s;
-            let u11 = MatRef::from_column_major_slice(&front.factor[..f * s], f, s).subrows(0, s);
-            let mut w = MatMut::from_column_major_slice_mut(&mut wbuf[..s * k], s, k);
-            for c in 0..k {
-                for (l, &v) in front.vars[..s].iter().enumerate() {
-                    w[(l, c)] = rhs[v + c * n];
-                }
-            }
-            if b > 0 {
-                let mut x = MatMut::from_column_major_slice_mut(&mut tbuf[..b * k], b, k);
-                for c in 0..k {
-                    for (j, &v) in front.vars[s..].iter().enumerate() {
-                        x[(j, c)] = rhs[v + c * n];
-                    }
-                }
-                let u12 = MatRef::from_column_major_slice(&front.factor[f * s..f * s + s * b], s, b);
-                matmul(w.rb_mut(), Accum::Add, u12, x.rb(), -1.0, Par::Seq);
-            }
-            solve_upper_triangular_in_place(u11, w.rb_mut(), Par::Seq);
-            for c in 0..k {
-                for (l, &v) in front.vars[..s].iter().enumerate() {
-                    rhs[v + c * n] = w[(l, c)];
-                }
             }
         }
     }
@@ -688,33 +605,6 @@ mod tests {
             }
             let bmax = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             assert!(worst <= 1e-12 * bmax * 10.0, "{nx}x{ny} periodic {px}: residual {worst:e}");
-        }
-    }
-
-    /// Many right-hand sides at once give, column by column, the single
-    /// solve's answer (to round-off: the blocked GEMM sums in another
-    /// order), on plain, periodic and thin grids, for k = 1 and k = 13.
-    #[test]
-    fn many_right_hand_sides_match_single_solves() {
-        for (nx, ny, px) in [(9, 7, false), (30, 17, false), (24, 10, true), (33, 1, true)] {
-            let n = nx * ny;
-            let (cp, ri, vals, coords, _) = grid_matrix(nx, ny, px);
-            let layout = GridLayout { period_x: px.then_some(nx), period_y: None };
-            let mut mf = Multifrontal::new(n, &cp, &ri, &coords, layout);
-            mf.factorize(&vals).unwrap();
-            for k in [1, 13] {
-                let b: Vec<f64> = (0..n * k).map(|i| ((i * 7919) % 101) as f64 - 50.0).collect();
-                let mut many = b.clone();
-                mf.solve_many_in_place(&mut many, k);
-                for c in 0..k {
-                    let mut one = b[c * n..(c + 1) * n].to_vec();
-                    mf.solve_in_place(&mut one);
-                    let scale = one.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                    for (x, y) in one.iter().zip(&many[c * n..(c + 1) * n]) {
-                        assert!((x - y).abs() <= 1e-12 * scale, "{nx}x{ny} k={k} column {c}: {x} vs {y}");
-                    }
-                }
-            }
         }
     }
 

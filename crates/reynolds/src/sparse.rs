@@ -186,31 +186,6 @@ impl SparseLu {
         Ok(())
     }
 
-    /// Solves `A X = B` in place for `k` right-hand sides (`rhs` column-major,
-    /// `n x k`) with the last factorisation: blocked in the multifrontal LU
-    /// ([`Multifrontal::solve_many_in_place`]), column by column after a
-    /// fallback to faer's LU. Counts `k` solves; a non-finite entry is
-    /// reported as in [`Self::solve_in_place`].
-    pub fn solve_many_in_place(&mut self, rhs: &mut [f64], k: usize) -> Result<(), FilmError> {
-        assert!(self.factorized, "solve_many_in_place called without a successful factorisation");
-        assert_eq!(rhs.len(), self.n * k, "solve_many_in_place: rhs must hold n x k values");
-        if !self.frontal_active {
-            for column in rhs.chunks_mut(self.n.max(1)) {
-                self.solve_in_place(column)?;
-            }
-            return Ok(());
-        }
-        self.frontal.as_mut().expect("frontal_active implies frontal").solve_many_in_place(rhs, k);
-        self.solve_count += k;
-        if let Some(i) = rhs.iter().position(|v| !v.is_finite()) {
-            return Err(FilmError::Singular {
-                index: i % self.n,
-                hint: "a zero pivot: part of the film has no pressure reference or no conductance",
-            });
-        }
-        Ok(())
-    }
-
     /// Solves `A x = rhs` in place with the last factorisation.
     ///
     /// A non-finite solution (faer's partial pivoting does not report a zero

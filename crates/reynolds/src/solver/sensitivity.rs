@@ -29,7 +29,7 @@
 //! of assemblies whatever the grid. The film model is then differentiated
 //! exactly as the solver evaluates it (tabulated or not), with no
 //! derivative code per model. `S` itself costs one factorisation and one
-//! pair of triangular solves per node, blocked SOLVE_BLOCK nodes at a time.
+//! pair of triangular solves per node.
 
 use super::{Cavitation, FilmProblem, FilmSolver, NONE, THETA_REGULARISATION};
 use crate::FilmError;
@@ -42,10 +42,6 @@ const RELATIVE_STEP: f64 = 1e-7;
 /// Smallest absolute gap perturbation, m (a gap of exactly zero, where the
 /// crests of a wavy surface meet the liner).
 const MIN_STEP: f64 = 1e-14;
-/// Columns of `S` solved together ([`crate::sparse::SparseLu::solve_many_in_place`]):
-/// enough for the blocked triangular solves and GEMM to run near their
-/// speed, few enough that the block (`unknowns x SOLVE_BLOCK`) stays in cache.
-const SOLVE_BLOCK: usize = 32;
 
 /// Buffers of [`FilmSolver::pressure_gap_jacobian`], built on first use.
 pub(super) struct Workspace {
@@ -59,10 +55,7 @@ pub(super) struct Workspace {
     gap: Vec<f64>,
     base: Vec<f64>,
     perturbed: Vec<f64>,
-    /// Right-hand sides of one block of columns (`unknowns x SOLVE_BLOCK`).
     rhs: Vec<f64>,
-    /// The nodes whose columns the block holds.
-    block: Vec<usize>,
     /// Per unknown: whether the node is full (unknown `dp`).
     full: Vec<bool>,
 }
@@ -142,8 +135,7 @@ impl Workspace {
             gap: vec![0.0; n_nodes],
             base: vec![0.0; n],
             perturbed: vec![0.0; n],
-            rhs: vec![0.0; n * SOLVE_BLOCK],
-            block: Vec::with_capacity(SOLVE_BLOCK),
+            rhs: vec![0.0; n],
             full: vec![true; n],
         }
     }
@@ -241,30 +233,22 @@ impl FilmSolver {
         self.lu.factorize()?;
         self.counters.numeric_factorizations += 1;
         out.iter_mut().for_each(|v| *v = 0.0);
-        // The columns of the nodes with a footprint, SOLVE_BLOCK at a time.
-        let mut j0 = 0;
-        while j0 < n_nodes {
-            ws.block.clear();
-            ws.block.extend((j0..n_nodes).filter(|&j| !ws.footprint[j].is_empty()).take(SOLVE_BLOCK));
-            let Some(&last) = ws.block.last() else { break };
-            j0 = last + 1;
-            let k = ws.block.len();
-            ws.rhs[..n * k].iter_mut().for_each(|v| *v = 0.0);
-            for (b, &j) in ws.block.iter().enumerate() {
-                for (slot, &u) in ws.footprint[j].iter().enumerate() {
-                    let rupture_row = cav == Cavitation::Reynolds && !ws.full[u];
-                    ws.rhs[u + b * n] = if rupture_row { 0.0 } else { -ws.d_residual[j][slot] };
-                }
+        for j in 0..n_nodes {
+            if ws.footprint[j].is_empty() {
+                continue;
             }
-            self.lu.solve_many_in_place(&mut ws.rhs[..n * k], k)?;
-            for (b, &j) in ws.block.iter().enumerate() {
-                let column = &mut out[j * n_nodes..(j + 1) * n_nodes];
-                for (i, dp) in column.iter_mut().enumerate() {
-                    let (a, c) = self.grid.canonical(i % self.grid.nx, i / self.grid.nx);
-                    let u = self.unknown_of_node[self.grid.index(a, c)];
-                    if u != NONE && ws.full[u] && !self.sys.fixed[u] {
-                        *dp = p_scale * ws.rhs[u + b * n];
-                    }
+            ws.rhs.iter_mut().for_each(|v| *v = 0.0);
+            for (slot, &u) in ws.footprint[j].iter().enumerate() {
+                let rupture_row = cav == Cavitation::Reynolds && !ws.full[u];
+                ws.rhs[u] = if rupture_row { 0.0 } else { -ws.d_residual[j][slot] };
+            }
+            self.lu.solve_in_place(&mut ws.rhs)?;
+            let column = &mut out[j * n_nodes..(j + 1) * n_nodes];
+            for (i, dp) in column.iter_mut().enumerate() {
+                let (a, b) = self.grid.canonical(i % self.grid.nx, i / self.grid.nx);
+                let u = self.unknown_of_node[self.grid.index(a, b)];
+                if u != NONE && ws.full[u] && !self.sys.fixed[u] {
+                    *dp = p_scale * ws.rhs[u];
                 }
             }
         }
