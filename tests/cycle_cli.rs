@@ -30,6 +30,21 @@ fn run_case(dir: &Path, sub: &str, nodes: usize, extra: &[&str]) -> serde_json::
     serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap()
 }
 
+/// Runs `pfric cycle` on the shipped case into `dir` with a `--set` for each
+/// `key=value` of `sets`, expecting it to fail; returns stderr and the
+/// summary.json the failure leaves.
+fn failing_case(dir: &Path, sets: &[&str]) -> (String, serde_json::Value) {
+    let mut cmd = pfric();
+    cmd.arg("cycle").arg(case()).args(["--out", dir.to_str().unwrap(), "--quiet", "--formats", ""]);
+    for set in sets {
+        cmd.args(["--set", set]);
+    }
+    let out = cmd.output().unwrap();
+    assert!(!out.status.success());
+    let summary = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    (String::from_utf8(out.stderr).unwrap(), summary)
+}
+
 #[test]
 fn shipped_case_runs_and_writes_its_outputs() {
     let dir = tempfile::tempdir().unwrap();
@@ -153,20 +168,18 @@ fn custom_oil_keys_reach_the_model() {
 #[test]
 fn a_failed_run_keeps_its_rows() {
     let dir = tempfile::tempdir().unwrap();
-    let out = pfric()
-        .arg("cycle")
-        .arg(case())
-        .args(["--out", dir.path().to_str().unwrap(), "--quiet", "--formats", ""])
-        .args(["--set", "compliance.model=built-in", "--set", "skirt.clearance_um=15", "--set", "oil.film_um=15"])
-        .args(["--set", "compliance.coupling=fixed-point", "--set", "solver.refine_on_failure=false"])
-        .output()
-        .unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8(out.stderr).unwrap();
+    let (err, s) = failing_case(
+        dir.path(),
+        &[
+            "compliance.model=built-in",
+            "skirt.clearance_um=15",
+            "oil.film_um=15",
+            "compliance.coupling=fixed-point",
+            "solver.refine_on_failure=false",
+        ],
+    );
     assert!(err.contains("crank angle") && err.contains("cycle 1"), "{err}");
     assert!(err.contains("fixed-point iterations") && err.contains("compliance.coupling = \"newton\""), "{err}");
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["status"], "failed");
     assert!(s["error"].as_str().unwrap().contains("crank angle"));
     let rows = s["incomplete_rows"].as_u64().expect("rows were computed before the failure");
@@ -183,19 +196,17 @@ fn a_failed_run_keeps_its_rows() {
 #[test]
 fn a_coupling_failure_is_retried_on_a_finer_grid_and_recorded() {
     let dir = tempfile::tempdir().unwrap();
-    let out = pfric()
-        .arg("cycle")
-        .arg(case())
-        .args(["--out", dir.path().to_str().unwrap(), "--quiet", "--formats", ""])
-        .args(["--set", "film.axial_nodes=12", "--set", "film.circumferential_nodes=6"])
-        .args(["--set", "skirt.clearance_um=15", "--set", "oil.film_um=15", "--set", "compliance.coupling=fixed-point"])
-        .output()
-        .unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8(out.stderr).unwrap();
+    let (err, s) = failing_case(
+        dir.path(),
+        &[
+            "film.axial_nodes=12",
+            "film.circumferential_nodes=6",
+            "skirt.clearance_um=15",
+            "oil.film_um=15",
+            "compliance.coupling=fixed-point",
+        ],
+    );
     assert!(err.contains("on the 18 x 9 film grid, after its coupling had failed on 12 x 6"), "{err}");
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["first_attempt"]["film_axial_nodes"], 12);
     assert_eq!(s["first_attempt"]["film_circumferential_nodes"], 6);
     assert!(s["first_attempt"]["error"].as_str().unwrap().contains("fixed-point iterations"));

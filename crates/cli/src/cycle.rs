@@ -119,6 +119,11 @@ fn coupling_failed(e: &CycleError) -> bool {
     false
 }
 
+/// The film grid a case's values ask for: axial, circumferential nodes.
+pub fn film_grid(values: &keys::Values) -> [i64; 2] {
+    [values.int("film.axial_nodes"), values.int("film.circumferential_nodes")]
+}
+
 /// Film grid of the retry: 1.5 times as many nodes each way.
 fn refined(nodes: i64) -> i64 {
     (nodes * 3 + 1) / 2
@@ -145,7 +150,7 @@ pub fn run_case(
         Err(e) if coupling_failed(&e) && values.bool("solver.refine_on_failure") => e,
         result => return Ok(Attempt { values, case, result, retried_from: None }),
     };
-    let grid = [values.int("film.axial_nodes"), values.int("film.circumferential_nodes")];
+    let grid = film_grid(&values);
     let mut finer = sets.to_vec();
     finer.push(("film.axial_nodes".into(), refined(grid[0]).to_string()));
     finer.push(("film.circumferential_nodes".into(), refined(grid[1]).to_string()));
@@ -224,13 +229,14 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
             let path = dir.join("summary.json");
             std::fs::write(&path, serde_json::to_string_pretty(&serde_json::Value::Object(failed))?)?;
             let retry = match &retried_from {
-                Some((grid, _)) => format!(
-                    " on the {} x {} film grid, after its coupling had failed on {} x {} (summary.json: first_attempt)",
-                    values.int("film.axial_nodes"),
-                    values.int("film.circumferential_nodes"),
-                    grid[0],
-                    grid[1]
-                ),
+                Some((first, _)) => {
+                    let grid = film_grid(&values);
+                    format!(
+                        " on the {} x {} film grid, after its coupling had failed on {} x {} (summary.json: \
+                         first_attempt)",
+                        grid[0], grid[1], first[0], first[1]
+                    )
+                }
                 None => String::new(),
             };
             return Err(anyhow::Error::new(e).context(format!(
@@ -249,14 +255,12 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
     let s = summary_json(&result, extra);
     let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
     writeln!(out, "pfric cycle {}  ->  {}", values.file.display(), dir.display())?;
-    if let Some((grid, _)) = &retried_from {
+    if let Some((first, _)) = &retried_from {
+        let grid = film_grid(&values);
         writeln!(
             out,
             "  the deformation coupling failed on the {} x {} film grid (summary.json: first_attempt); re-ran on {} x {}",
-            grid[0],
-            grid[1],
-            values.int("film.axial_nodes"),
-            values.int("film.circumferential_nodes")
+            first[0], first[1], grid[0], grid[1]
         )?;
     }
     writeln!(

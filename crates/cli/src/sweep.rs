@@ -249,7 +249,7 @@ impl Runner for EngineRunner {
         let attempt =
             crate::cycle::run_case(&self.base, &sets, values, case, &mut Silent).map_err(|e| format!("{e:#}"))?;
         let (first_json, first_text) = (attempt.first_attempt_json(), attempt.first_attempt_text());
-        let grid = [attempt.values.int("film.axial_nodes"), attempt.values.int("film.circumferential_nodes")];
+        let grid = crate::cycle::film_grid(&attempt.values);
         let result = attempt.result.map_err(|e| match &first_text {
             // A failed run's figures are empty, so the error names both attempts.
             Some(first) => format!(
