@@ -124,10 +124,20 @@ fn rows() -> Vec<Row> {
         ));
         out.push(row(
             case,
-            "friction, stationary surface",
+            "axial force, stationary surface",
             Kind::Relative,
             grids(),
-            e(&|x| rel(x.f("friction_stationary_n"), r.friction_stationary() * width)),
+            e(&|x| {
+                rel(x.f("friction_stationary_n"), (r.friction_stationary() + r.pressure_force_x_on_stationary()) * width)
+            }),
+            true,
+        ));
+        out.push(row(
+            case,
+            "wall shear, stationary surface",
+            Kind::Relative,
+            grids(),
+            e(&|x| rel(x.f("wall_shear_stationary_n"), r.friction_stationary() * width)),
             true,
         ));
     }

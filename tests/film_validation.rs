@@ -29,18 +29,26 @@ use film_cases::{
 fn incline_slider_matches_closed_form_at_second_order() {
     let (l, h0, k, width) = (0.02, 10e-6, 2.0, 0.01);
     let r = InclinedSlider::new(k, l, 1.0, MU, h0);
-    let mut err = [vec![], vec![], vec![], vec![]];
+    let mut err = [vec![], vec![], vec![], vec![], vec![]];
     for nx in [41, 81, 161, 321] {
         let run = film(&slider_case(nx, 1, l, width, k * h0, h0, "jfo"), None);
         err[0].push(rel(run.f("load_n"), r.load() * width));
         err[1].push(rel(run.f("friction_moving_n"), r.friction_moving() * width));
-        err[2].push(rel(run.f("friction_stationary_n"), r.friction_stationary() * width));
+        // The whole axial force on the pad: its wall shear plus the pressure
+        // on its incline, (K - 1) h0 W / L (momentum balance).
+        err[2].push(rel(
+            run.f("friction_stationary_n"),
+            (r.friction_stationary() + r.pressure_force_x_on_stationary()) * width,
+        ));
+        err[4].push(rel(run.f("wall_shear_stationary_n"), r.friction_stationary() * width));
         err[3].push(rel(run.f("p_max_pa"), r.p_max()));
         let dx = l / (nx - 1) as f64;
         assert!((run.f("x_p_max_m") - r.x_max()).abs() <= 0.5 * dx + 1e-12, "nx {nx}");
         assert_eq!(run.f("cavitated_fraction"), 0.0);
     }
-    for (name, e) in ["load", "friction moving", "friction stationary"].iter().zip(&err[..3]) {
+    for (name, e) in
+        ["load", "friction moving", "axial force stationary", "wall shear stationary"].iter().zip(err[..3].iter().chain(&err[4..]))
+    {
         for p in orders(e) {
             assert!((p - 2.0).abs() < 0.1, "{name}: orders {:?} errors {e:?}", orders(e));
         }

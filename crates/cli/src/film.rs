@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use pfric_reynolds::flow_factors::PatirCheng;
 use pfric_reynolds::waviness::{WaveProfile, Waviness};
 use pfric_reynolds::{
-    Cavitation, FilmModel, FilmProblem, FilmSolver, FilmSummary, Grid, NodeField, Smooth, SolverOptions, Start, Storage,
+    Cavitation, FilmModel, FilmProblem, FilmSolver, FilmSummary, Grid, NodeField, Smooth, SolverOptions, Storage,
 };
 
 use crate::input::{read_toml, Checker};
@@ -481,8 +481,30 @@ pub struct FilmReport {
     pub p_max_pa: f64,
     pub x_p_max_m: f64,
     pub y_p_max_m: f64,
+    /// Axial force on the moving surface (its traction), N.
     pub friction_moving_n: f64,
+    /// The whole axial force on the stationary surface (wall shear, groove
+    /// flanks and slope pressure), N; by momentum balance `-friction_moving_n`.
     pub friction_stationary_n: f64,
+    /// The wall shear alone on the stationary surface, N.
+    pub wall_shear_stationary_n: f64,
+    /// `(friction_stationary_n + friction_moving_n) / |friction_moving_n|`.
+    pub momentum_balance: f64,
+    /// Power the moving surface puts into the film, W.
+    pub friction_power_w: f64,
+    /// Power the squeeze puts into the film, W.
+    pub squeeze_power_w: f64,
+    /// Viscous dissipation by quadrature of the velocity profile, W.
+    pub dissipation_w: f64,
+    /// `(friction_power_w + squeeze_power_w - dissipation_w) / dissipation_w`.
+    pub energy_balance: f64,
+    /// Oil entering through the edges, m^3/s.
+    pub flow_in_m3_s: f64,
+    /// Oil leaving through the edges, m^3/s.
+    pub flow_out_m3_s: f64,
+    /// `(flow_in - flow_out - storage_rate)` over the largest of the flows,
+    /// the storage rate and `U h_min W / 2`.
+    pub mass_balance: f64,
     pub flow_out_x_start_m3_s: f64,
     pub flow_out_x_end_m3_s: f64,
     pub flow_out_y_start_m3_s: f64,
@@ -529,11 +551,22 @@ fn journal_report(solver: &FilmSolver, case: &FilmCase, j: Journal) -> JournalRe
     }
 }
 
+/// `imbalance / scale`, 0 when both vanish (a film with nothing to balance).
+fn relative(imbalance: f64, scale: f64) -> f64 {
+    if scale > 0.0 {
+        imbalance / scale
+    } else if imbalance == 0.0 {
+        0.0
+    } else {
+        f64::INFINITY
+    }
+}
+
 /// Solves a film case and builds its report (shared with the tests).
 pub fn solve_case(case: &FilmCase) -> Result<(FilmSolver, FilmReport)> {
     let mut solver = FilmSolver::new(case.grid, case.options)?;
     let t0 = Instant::now();
-    let s: FilmSummary = solver.solve(&case.problem(), Start::Cold)?;
+    let s: FilmSummary = solver.solve_instant(&case.problem())?;
     let solve_ms = t0.elapsed().as_secs_f64() * 1e3;
     let report = FilmReport {
         cavitation: case.options.cavitation.name().to_string(),
@@ -548,6 +581,22 @@ pub fn solve_case(case: &FilmCase) -> Result<(FilmSolver, FilmReport)> {
         y_p_max_m: s.y_p_max,
         friction_moving_n: s.friction_moving,
         friction_stationary_n: s.friction_stationary,
+        wall_shear_stationary_n: s.wall_shear_stationary,
+        momentum_balance: relative(s.friction_stationary + s.friction_moving, s.friction_moving.abs()),
+        friction_power_w: s.friction_power,
+        squeeze_power_w: s.squeeze_power,
+        dissipation_w: s.dissipation,
+        energy_balance: relative(s.friction_power + s.squeeze_power - s.dissipation, s.dissipation),
+        flow_in_m3_s: s.flows.total_in,
+        flow_out_m3_s: s.flows.total_out,
+        mass_balance: relative(
+            s.flows.total_in - s.flows.total_out - s.storage_rate,
+            // Round-off of an empty film is measured against what the
+            // sliding could carry through it.
+            s.flows.total_in.max(s.flows.total_out).max(s.storage_rate.abs()).max(
+                0.5 * case.speed.abs() * s.min_gap.max(0.0) * case.grid.width,
+            ),
+        ),
         flow_out_x_start_m3_s: s.flows.x_start,
         flow_out_x_end_m3_s: s.flows.x_end,
         flow_out_y_start_m3_s: s.flows.y_start,
@@ -627,7 +676,16 @@ fn print_summary(out: &mut dyn Write, file: &Path, r: &FilmReport) -> Result<()>
         r.y_p_max_m * 1e3
     )?;
     writeln!(out, "  friction, moving     {:>12.4e} N", r.friction_moving_n)?;
-    writeln!(out, "  friction, stationary {:>12.4e} N", r.friction_stationary_n)?;
+    writeln!(
+        out,
+        "  friction, stationary {:>12.4e} N   (wall shear {:.4e} N; momentum balance {:.1e})",
+        r.friction_stationary_n, r.wall_shear_stationary_n, r.momentum_balance
+    )?;
+    writeln!(
+        out,
+        "  power in, friction   {:>12.4e} W   squeeze {:.4e} W; dissipation {:.4e} W (energy balance {:.1e})",
+        r.friction_power_w, r.squeeze_power_w, r.dissipation_w, r.energy_balance
+    )?;
     writeln!(out, "  minimum gap          {:>12.4} um", r.min_gap_m * 1e6)?;
     writeln!(
         out,
@@ -636,6 +694,11 @@ fn print_summary(out: &mut dyn Write, file: &Path, r: &FilmReport) -> Result<()>
         r.cavitated_fraction * 100.0
     )?;
     writeln!(out, "  flow out x=0 / x=L   {:>12.4e} / {:.4e} m^3/s", r.flow_out_x_start_m3_s, r.flow_out_x_end_m3_s)?;
+    writeln!(
+        out,
+        "  flow in / out        {:>12.4e} / {:.4e} m^3/s, storage {:.4e} m^3/s (mass balance {:.1e})",
+        r.flow_in_m3_s, r.flow_out_m3_s, r.storage_rate_m3_s, r.mass_balance
+    )?;
     if let Some(j) = &r.journal {
         writeln!(
             out,

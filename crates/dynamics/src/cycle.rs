@@ -752,8 +752,16 @@ impl<'a> SkirtOde<'a> {
                     ));
                 }
             }
-            let options =
-                SolverOptions { cavitation: f.cavitation, tolerance: 1e-9, max_iterations: 100, ..Default::default() };
+            // The film keeps its legacy shear here until the cycle's
+            // conservation work (transient film, friction from the liner's
+            // traction) lands with its re-validated studies.
+            let options = SolverOptions {
+                cavitation: f.cavitation,
+                tolerance: 1e-9,
+                max_iterations: 100,
+                legacy_shear: true,
+                ..Default::default()
+            };
             let solver =
                 FilmSolver::new(mesh.grid, options).map_err(|e| DynamicsError::invalid("film", e.to_string()))?;
             let newton = compliance.is_some() && matches!(case.coupling, Coupling::Newton { .. });

@@ -29,6 +29,47 @@
 //!
 //! For a smooth gap `shear_moving = shear_stationary = 1/h` and
 //! `shear_pressure_height = h`, the Couette-Poiseuille result.
+//!
+//! # Momentum: the whole axial force on the stationary surface
+//!
+//! The wall shear is not the whole force the film exerts on a surface that
+//! is not flat. The stationary surface (the skirt) has a slope: the nominal
+//! gap varies with x (profile, tilt, elastic dent) and, inside a wavelength,
+//! the flanks of the waviness grooves. Pressure acting on a slope `dh/dx`
+//! pushes that surface along x with `-(p - p_b) dh/dx` per unit area (gauge
+//! pressure: the ambient part integrates to the force on the film's ends,
+//! which the ambient edges cancel). The averaged model carries the groove
+//! flanks as one more traction,
+//!
+//! ```text
+//! tau_flank = + mu U flank_couette + flank_pressure_height dp/dx
+//! ```
+//!
+//! so the stationary surface's axial traction is `tau_stationary + tau_flank
+//! - (p - p_b) d(volume_height)/dx`. The moving surface (the liner) is flat:
+//! its wall shear is its whole traction. With massless oil and ambient
+//! edges, the axial momentum of the film balances, `F_stationary =
+//! -F_moving`: for a smooth film `tau_m + tau_s = -h dp/dx` and
+//! `-(h dp/dx + (p - p_b) dh/dx) = -d(h (p - p_b))/dx` integrates to zero.
+//! The solver computes both sides independently and reports both.
+//!
+//! # Energy: the viscous dissipation
+//!
+//! The dissipation per unit area, `mu int_0^h |du/dz|^2 dz` of the velocity
+//! profile across the gap, is a quadratic form in the sliding speed and the
+//! pressure gradient,
+//!
+//! ```text
+//! Phi = mu U^2 dissipation_couette + U (dp/dx) dissipation_cross
+//!     + (dp/dx)^2 / mu dissipation_x + (dp/dy)^2 / mu dissipation_y
+//! ```
+//!
+//! For a smooth gap the Couette-Poiseuille profile `u = U (1 - z/h) + (dp/dx)
+//! (z^2 - z h) / (2 mu)` gives `1/h`, `0`, `h^3/12`, `h^3/12` (proved by
+//! quadrature of the profile in the tests). With the friction power of the
+//! moving surface `-F_moving U` and the power of the squeeze `-int (p - p_b)
+//! d(theta h_T)/dt`, the film's energy balances: their sum is the
+//! dissipation (the solver reports all three).
 
 /// Coefficients of the averaged film at one point, for a nominal gap `h`.
 ///
@@ -57,11 +98,28 @@ pub struct LocalFilm {
     /// Height multiplying `-(1/2) dp/dx` in both surface shear stresses, m
     /// (smooth: `h`; Patir-Cheng: `phi_fp h`).
     pub shear_pressure_height: f64,
+    /// Couette part of the pressure on groove flanks of the stationary
+    /// surface, per `mu U`, 1/m (0 without waviness).
+    pub flank_couette: f64,
+    /// Pressure-gradient part of the pressure on groove flanks of the
+    /// stationary surface, per `dp/dx`, m (0 without waviness).
+    pub flank_pressure_height: f64,
+    /// Viscous dissipation per `mu U^2`, 1/m (smooth: `1/h`).
+    pub dissipation_couette: f64,
+    /// Viscous dissipation per `U dp/dx`, m (smooth: 0).
+    pub dissipation_cross: f64,
+    /// Viscous dissipation per `(dp/dx)^2 / mu`, m^3 (smooth: `h^3/12`).
+    pub dissipation_x: f64,
+    /// Viscous dissipation per `(dp/dy)^2 / mu`, m^3 (smooth: `h^3/12`).
+    pub dissipation_y: f64,
 }
+
+/// Number of coefficients of a [`LocalFilm`].
+pub const LOCAL_FILM_FIELDS: usize = 14;
 
 impl LocalFilm {
     /// The coefficients in declaration order (for tables and comparisons).
-    pub fn to_array(&self) -> [f64; 8] {
+    pub fn to_array(&self) -> [f64; LOCAL_FILM_FIELDS] {
         [
             self.conductance_x,
             self.conductance_y,
@@ -71,11 +129,17 @@ impl LocalFilm {
             self.shear_moving,
             self.shear_stationary,
             self.shear_pressure_height,
+            self.flank_couette,
+            self.flank_pressure_height,
+            self.dissipation_couette,
+            self.dissipation_cross,
+            self.dissipation_x,
+            self.dissipation_y,
         ]
     }
 
     /// The inverse of [`Self::to_array`].
-    pub fn from_array(v: [f64; 8]) -> Self {
+    pub fn from_array(v: [f64; LOCAL_FILM_FIELDS]) -> Self {
         Self {
             conductance_x: v[0],
             conductance_y: v[1],
@@ -85,6 +149,12 @@ impl LocalFilm {
             shear_moving: v[5],
             shear_stationary: v[6],
             shear_pressure_height: v[7],
+            flank_couette: v[8],
+            flank_pressure_height: v[9],
+            dissipation_couette: v[10],
+            dissipation_cross: v[11],
+            dissipation_x: v[12],
+            dissipation_y: v[13],
         }
     }
 
@@ -101,6 +171,12 @@ impl LocalFilm {
             shear_moving: 1.0 / h,
             shear_stationary: 1.0 / h,
             shear_pressure_height: h,
+            flank_couette: 0.0,
+            flank_pressure_height: 0.0,
+            dissipation_couette: 1.0 / h,
+            dissipation_cross: 0.0,
+            dissipation_x: h3 / 12.0,
+            dissipation_y: h3 / 12.0,
         }
     }
 }
@@ -156,17 +232,17 @@ pub struct Tabulated {
     h_ref: f64,
     u_min: f64,
     du: f64,
-    values: Vec<[f64; 8]>,
+    values: Vec<[f64; LOCAL_FILM_FIELDS]>,
     /// Per interval, `ln(b / a)` of each coefficient (NaN where one of them
     /// is not positive: linear interpolation there).
-    log_steps: Vec<[f64; 8]>,
+    log_steps: Vec<[f64; LOCAL_FILM_FIELDS]>,
 }
 
 /// `e^x`, by its Taylor polynomial of degree 6 for `|x| <= 1/16` (relative
 /// error below `x^7 / 7! < 1e-12`) and by `exp` beyond. The geometric
 /// interpolation of [`Tabulated`] needs `e^x` of the fraction of one
 /// table interval's log-step, which on the shipped tables is a few percent;
-/// eight library `exp` calls per lookup were a tenth of a cycle's time.
+/// one library `exp` call per coefficient and lookup were a tenth of a cycle's time.
 #[inline]
 fn exp_near_zero(x: f64) -> f64 {
     if x.abs() <= 0.0625 {
@@ -183,9 +259,10 @@ impl Tabulated {
         let u_max = (h_max / h_ref).asinh();
         let u_min = -u_max;
         let du = (u_max - u_min) / (points - 1) as f64;
-        let values: Vec<[f64; 8]> =
+        let values: Vec<[f64; LOCAL_FILM_FIELDS]> =
             (0..points).map(|k| model.local(centre + h_ref * (u_min + k as f64 * du).sinh()).to_array()).collect();
-        let logs: Vec<[f64; 8]> = values.iter().map(|v| v.map(|x| if x > 0.0 { x.ln() } else { f64::NAN })).collect();
+        let logs: Vec<[f64; LOCAL_FILM_FIELDS]> =
+            values.iter().map(|v| v.map(|x| if x > 0.0 { x.ln() } else { f64::NAN })).collect();
         let log_steps = logs
             .windows(2)
             .map(|w| {
@@ -221,10 +298,51 @@ impl FilmModel for Tabulated {
         };
         let (a, b) = (&self.values[k], &self.values[k + 1]);
         let d = &self.log_steps[k];
-        let mut v = [0.0; 8];
-        for i in 0..8 {
+        let mut v = [0.0; LOCAL_FILM_FIELDS];
+        for i in 0..LOCAL_FILM_FIELDS {
             v[i] = if d[i].is_nan() { a[i] + t * (b[i] - a[i]) } else { a[i] * exp_near_zero(t * d[i]) };
         }
         LocalFilm::from_array(v)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The smooth film's dissipation coefficients against `mu int_0^h
+    /// (du/dz)^2 dz` of the Couette-Poiseuille profile `u(z) = U (1 - z/h) +
+    /// G (z^2 - z h) / (2 mu)`, integrated by a 3-point Gauss rule on 64
+    /// panels (exact for the quadratic integrand up to round-off): per `mu
+    /// U^2`, per `U G` and per `G^2 / mu`, to 1e-12.
+    #[test]
+    fn smooth_dissipation_is_the_velocity_profiles() {
+        let gauss = [(-(0.6f64).sqrt(), 5.0 / 9.0), (0.0, 8.0 / 9.0), ((0.6f64).sqrt(), 5.0 / 9.0)];
+        let mu = 0.02;
+        for h in [1e-7, 3.3e-6, 2e-5, 1e-3] {
+            let dissipation = |u: f64, g: f64| {
+                let du = |z: f64| -u / h + g * (2.0 * z - h) / (2.0 * mu);
+                let panels = 64;
+                let w = h / panels as f64;
+                let mut sum = 0.0;
+                for p in 0..panels {
+                    let mid = (p as f64 + 0.5) * w;
+                    for (x, wt) in gauss {
+                        let d = du(mid + 0.5 * w * x);
+                        sum += 0.5 * w * wt * mu * d * d;
+                    }
+                }
+                sum
+            };
+            let f = LocalFilm::smooth(h);
+            let (u, g) = (3.0, 7e6);
+            let couette = dissipation(u, 0.0) / (mu * u * u);
+            let pressure = dissipation(0.0, g) * mu / (g * g);
+            let cross = (dissipation(u, g) - dissipation(u, 0.0) - dissipation(0.0, g)) / (u * g);
+            assert!((couette - f.dissipation_couette).abs() < 1e-12 * f.dissipation_couette, "h {h}");
+            assert!((pressure - f.dissipation_x).abs() < 1e-12 * f.dissipation_x, "h {h}");
+            assert!((f.dissipation_y - f.dissipation_x).abs() == 0.0);
+            assert!((cross - f.dissipation_cross).abs() < 1e-9 * h, "h {h}: {cross}");
+        }
     }
 }

@@ -32,7 +32,22 @@
 //! shear_moving          = (phi_f - dVr Phi_fs) / h
 //! shear_stationary      = (phi_f + dVr Phi_fs) / h
 //! shear_pressure_height = phi_fp h
+//! flank_couette = flank_pressure_height = 0
+//! dissipation_couette   = phi_f / h          dissipation_cross = 0
+//! dissipation_x         = phi_x h^3 / 12     dissipation_y     = phi_y h^3 / 12
 //! ```
+//!
+//! The dissipation: `phi_f = h <1/h_local>` makes `mu U^2 phi_f / h` the mean
+//! Couette dissipation `mu U^2 <1/h_local>`, and the pressure flow dissipates
+//! its flux times the gradient, `phi_x h^3 (dp/dx)^2 / (12 mu)` (exact for
+//! transverse ridges, where `phi_x h^3 = 1/<h^-3>`). Patir and Cheng's shear
+//! factors are mean *wall* shears: the pressure on the asperity flanks is in
+//! no published factor, so the flank terms are 0 and the film's momentum and
+//! energy balances hold to `O(Phi_fs, sigma Phi_s / h)`, which vanishes for
+//! `h > 7 sigma` (where `Phi_fs = 0`) and is below a percent of the friction
+//! above `h = 3 sigma`. Where both surfaces are rough the roughness of the
+//! moving surface makes its wall shear short of its whole traction by the
+//! same order.
 //!
 //! ## Signs of the roughness terms (why `+ dVr Phi_s` and `-/+ dVr Phi_fs`)
 //!
@@ -826,6 +841,12 @@ impl FilmModel for PatirCheng {
             shear_moving: (f.phi_f - dvr * f.phi_fs) / hc,
             shear_stationary: (f.phi_f + dvr * f.phi_fs) / hc,
             shear_pressure_height: f.phi_fp * hc,
+            flank_couette: 0.0,
+            flank_pressure_height: 0.0,
+            dissipation_couette: f.phi_f / hc,
+            dissipation_cross: 0.0,
+            dissipation_x: f.phi_x * hc3 / 12.0,
+            dissipation_y: f.phi_y * hc3 / 12.0,
         }
     }
 }
@@ -1184,6 +1205,9 @@ mod tests {
                     (f.shear_moving, s.shear_moving),
                     (f.shear_stationary, s.shear_stationary),
                     (f.shear_pressure_height, s.shear_pressure_height),
+                    (f.dissipation_couette, s.dissipation_couette),
+                    (f.dissipation_x, s.dissipation_x),
+                    (f.dissipation_y, s.dissipation_y),
                 ] {
                     assert!(rel(x, y) < 1e-6, "gamma {g} vr {vr}: {x} {y}");
                 }

@@ -136,23 +136,82 @@ impl NodeField<'_> {
 }
 
 /// How the oil stored in the gap changes in time.
+///
+/// The storage of a control volume is `d(theta h_T)/dt` per unit area
+/// (`h_T` the film model's `volume_height`); it must never create oil: a
+/// closing, partly filled film loses only the oil it has.
 #[derive(Clone, Copy, Debug)]
 pub enum Storage<'a> {
-    /// Quasi-steady squeeze, with the nominal gap rate dh/dt in m/s
-    /// (positive = surfaces separating): `d(theta h_T)/dt = theta (dh_T/dh)
-    /// dh/dt` where the gap opens and `(dh_T/dh) dh/dt` where it closes (a
-    /// closing gap expels oil at the full-film rate; `theta dh/dt` there
-    /// can ask a ruptured zone to lose more oil than it holds).
+    /// Quasi-steady squeeze with the nominal gap rate dh/dt in m/s
+    /// (positive = surfaces separating): `theta (dh_T/dh) dh/dt` where the gap
+    /// opens and `(dh_T/dh) dh/dt` where it closes. Right for a full film;
+    /// where a ruptured zone closes it expels oil at the full-film rate,
+    /// more than the zone holds (`theta dh/dt` there can admit no solution
+    /// with a frozen film fraction), so a closing, partly filled film gains
+    /// oil from nowhere: use [`Storage::Transient`], or
+    /// [`FilmSolver::solve_instant`] for a single film.
     Squeeze(NodeField<'a>),
-    /// Backward Euler over a step `dt` (s) from the oil content of the
-    /// previous step, `theta * volume_height` per node in m
-    /// ([`FilmSolver::oil_content`] of the previous solve).
-    BackwardEuler {
-        /// Time step, s.
+    /// One implicit step of the transient JFO film over `dt` (s) from the
+    /// film fraction `theta_0` and mean gap `h_T0` of the previous step
+    /// ([`FilmSolver::oil_state`] of the previous solve):
+    ///
+    /// ```text
+    /// d(theta h_T)/dt = theta (dh_T/dh) hdot + h_T0 (theta - theta_0) / dt
+    /// hdot            = rate + (h - reference_gap) / dt
+    /// ```
+    ///
+    /// The first term is the squeeze at the instantaneous gap rate `rate`
+    /// (plus, with a reference gap, the rate of the part of the gap the
+    /// problem itself moves, e.g. an elastic deformation solved with the
+    /// film); the second carries the oil content, so a closing, ruptured
+    /// zone fills up instead of expelling oil it does not hold. Over a step
+    /// with `h_T(t) - h_T0 = dt (dh_T/dh) hdot` the oil gained equals
+    /// `theta h_T - theta_0 h_T0` exactly.
+    Transient {
+        /// Step, s (> 0).
         dt: f64,
-        /// Oil content per node at the start of the step, m.
-        previous_content: &'a [f64],
+        /// Gap rate at the end of the step, m/s.
+        rate: NodeField<'a>,
+        /// Film fraction per node at the start of the step.
+        previous_fraction: &'a [f64],
+        /// Mean gap `volume_height` per node at the start of the step, m.
+        previous_volume: &'a [f64],
+        /// Gap per node the problem's own gap change is measured from, m.
+        reference_gap: Option<&'a [f64]>,
     },
+}
+
+impl Storage<'_> {
+    /// Storage of node `k` per unit area as `theta_coef * theta + constant`,
+    /// m/s, for the local film `film` at gap `gap`.
+    #[inline]
+    fn coefficients(&self, k: usize, film: &LocalFilm, gap: f64) -> (f64, f64) {
+        match *self {
+            Storage::Squeeze(rate) => {
+                let v = film.volume_rate_per_gap * rate.at(k);
+                if v > 0.0 {
+                    (v, 0.0)
+                } else {
+                    (0.0, v)
+                }
+            }
+            Storage::Transient { dt, rate, previous_fraction, previous_volume, reference_gap } => {
+                let hdot = rate.at(k) + reference_gap.map_or(0.0, |r| (gap - r[k]) / dt);
+                let h0 = previous_volume[k] / dt;
+                (film.volume_rate_per_gap * hdot + h0, -h0 * previous_fraction[k])
+            }
+        }
+    }
+
+    /// The part of `theta_coef` that only carries the film fraction in time
+    /// (not a flux): left out of the row scales.
+    #[inline]
+    fn content_coefficient(&self, k: usize) -> f64 {
+        match *self {
+            Storage::Squeeze(_) => 0.0,
+            Storage::Transient { dt, previous_volume, .. } => previous_volume[k] / dt,
+        }
+    }
 }
 
 /// One film problem on the solver's grid. SI units throughout.
@@ -189,11 +248,23 @@ pub struct SolverOptions {
     pub max_iterations: usize,
     /// Sparse LU kernel.
     pub kernel: LuKernel,
+    /// The legacy film fraction of the shear: the oil layer a starved
+    /// inlet's sliding surface carries ahead of the film shears as `theta mu
+    /// U / h` although it does not touch the other surface, and an edge node
+    /// takes the film fraction 1 (or the supplied one) instead of the oil
+    /// that leaves through it. Off by default ([`FilmSolver::shear_stress`]).
+    pub legacy_shear: bool,
 }
 
 impl Default for SolverOptions {
     fn default() -> Self {
-        Self { cavitation: Cavitation::Jfo, tolerance: 1e-10, max_iterations: 60, kernel: LuKernel::NestedDissection }
+        Self {
+            cavitation: Cavitation::Jfo,
+            tolerance: 1e-10,
+            max_iterations: 60,
+            kernel: LuKernel::NestedDissection,
+            legacy_shear: false,
+        }
     }
 }
 
@@ -236,6 +307,11 @@ pub struct EdgeFlows {
     pub y_end: f64,
     /// Out through the pressure reference node of a film with no edges.
     pub reference_node: f64,
+    /// Sum of the edge faces' flows into the film (the supply of a starved
+    /// inlet included), m^3/s, >= 0.
+    pub total_in: f64,
+    /// Sum of the edge faces' flows out of the film, m^3/s, >= 0.
+    pub total_out: f64,
 }
 
 impl EdgeFlows {
@@ -260,15 +336,32 @@ pub struct FilmSummary {
     pub x_p_max: f64,
     /// y of the largest pressure, m.
     pub y_p_max: f64,
-    /// Shear force the film exerts on the moving surface along +x, N
-    /// (negative: it resists the sliding).
+    /// Force the film exerts on the (flat) moving surface along +x, its
+    /// traction integrated, N (negative: it resists the sliding).
     pub friction_moving: f64,
-    /// Shear force the film exerts on the stationary surface along +x, N.
+    /// The whole axial force the film exerts on the stationary surface
+    /// along +x, N: its wall shear, the pressure on its groove flanks and on
+    /// its slope ([`FilmSolver::stationary_traction`]). By momentum balance
+    /// `-friction_moving`, computed independently.
     pub friction_stationary: f64,
+    /// The wall shear alone on the stationary surface along +x, N.
+    pub wall_shear_stationary: f64,
+    /// Power the moving surface puts into the film, `-friction_moving U`, W.
+    pub friction_power: f64,
+    /// Power the squeeze puts into the film, `-sum (p - p_b) d(theta h_T)/dt`
+    /// over the control volumes, W.
+    pub squeeze_power: f64,
+    /// Viscous dissipation, the integral of [`FilmSolver::dissipation_density`], W.
+    /// Energy balance: `friction_power + squeeze_power`.
+    pub dissipation: f64,
     /// Flows out through the edges.
     pub flows: EdgeFlows,
     /// Rate of change of the oil stored in the film, m^3/s.
     pub storage_rate: f64,
+    /// Oil held in the control volumes, `sum A theta h_T`, m^3.
+    pub oil_volume: f64,
+    /// What the control volumes can hold, `sum A h_T`, m^3.
+    pub gap_volume: f64,
     /// Area carrying oil, m^2.
     pub wetted_area: f64,
     /// Wetted share of the film's area.
@@ -332,12 +425,18 @@ pub struct FilmSolver {
     sys: System,
     work: Work,
     area: Vec<f64>,
+    /// Per unknown, the storage's film-fraction coefficient that only
+    /// carries oil in time (`A h_T0 / dt` of a transient step), m^3/s.
+    content_rate: Vec<f64>,
     // per node (canonical values copied to duplicates)
     gap: Vec<f64>,
     mu: Vec<f64>,
     node_film: Vec<LocalFilm>,
     boundary_theta: Vec<f64>,
     wetted_mask: Vec<bool>,
+    /// JFO: whether the oil at a node bridges the gap (false for the layer
+    /// a starved inlet carries on the sliding surface ahead of the film).
+    bridged: Vec<bool>,
     // per face, indexed by the face's west/south node
     gx: Vec<f64>,
     cx: Vec<f64>,
@@ -467,11 +566,13 @@ impl FilmSolver {
             },
             work: Work::new(n),
             area: vec![dx * dy; n],
+            content_rate: vec![0.0; n],
             gap: vec![0.0; n_nodes],
             mu: vec![0.0; n_nodes],
             node_film: vec![LocalFilm::smooth(1.0); n_nodes],
             boundary_theta: vec![1.0; n_nodes],
             wetted_mask: vec![true; n_nodes],
+            bridged: vec![true; n_nodes],
             gx: vec![0.0; n_nodes],
             cx: vec![0.0; n_nodes],
             theta_in_x: vec![1.0; n_nodes],
@@ -534,11 +635,15 @@ impl FilmSolver {
         &self.gap
     }
 
-    /// Oil content `theta * volume_height` per node of the last solve, m;
-    /// the `previous_content` of the next [`Storage::BackwardEuler`] step.
-    pub fn oil_content(&self, out: &mut [f64]) {
-        for (k, o) in out.iter_mut().enumerate() {
-            *o = self.th_node[k] * self.node_film[k].volume_height;
+    /// Film fraction and mean gap (`volume_height`) per node of the last
+    /// solve: the `previous_fraction` and `previous_volume` of the next
+    /// [`Storage::Transient`] step. Their product is the oil per unit area.
+    pub fn oil_state(&self, fraction: &mut [f64], volume: &mut [f64]) {
+        for (f, t) in fraction.iter_mut().zip(&self.th_node) {
+            *f = t.clamp(0.0, 1.0);
+        }
+        for (v, f) in volume.iter_mut().zip(&self.node_film) {
+            *v = f.volume_height;
         }
     }
 
@@ -561,14 +666,20 @@ impl FilmSolver {
         }
         match pb.storage {
             Storage::Squeeze(f) => f.check("motion.squeeze", n, false)?,
-            Storage::BackwardEuler { dt, previous_content } => {
+            Storage::Transient { dt, rate, previous_fraction, previous_volume, reference_gap } => {
                 if !(dt.is_finite() && dt > 0.0) {
                     return Err(FilmError::invalid("storage.dt", format!("{dt}; must be positive")));
                 }
-                if previous_content.len() != n {
+                rate.check("storage.rate", n, false)?;
+                NodeField::PerNode(previous_volume).check("storage.previous_volume", n, false)?;
+                if let Some(r) = reference_gap {
+                    NodeField::PerNode(r).check("storage.reference_gap", n, false)?;
+                }
+                NodeField::PerNode(previous_fraction).check("storage.previous_fraction", n, false)?;
+                if let Some(k) = previous_fraction.iter().position(|t| !(0.0..=1.0).contains(t)) {
                     return Err(FilmError::invalid(
-                        "storage.previous_content",
-                        format!("{} values for {n} nodes", previous_content.len()),
+                        "storage.previous_fraction",
+                        format!("node {k} has {}; must be in [0, 1]", previous_fraction[k]),
                     ));
                 }
             }
@@ -734,39 +845,23 @@ impl FilmSolver {
         }
         // Storage.
         for u in 0..self.node_of_unknown.len() {
+            self.content_rate[u] = 0.0;
             if self.sys.fixed[u] {
                 continue;
             }
             let k = self.node_of_unknown[u];
             let film = self.node_film[k];
             let d = self.slots[u][DIAG];
-            match pb.storage {
-                Storage::Squeeze(rate) => {
-                    // Quasi-steady squeeze: a separating gap stores oil in
-                    // proportion to its film fraction (theta dh/dt); a closing
-                    // gap is taken to expel oil at the full rate dh/dt,
-                    // whatever theta. In a full film both are the squeeze
-                    // term; in a ruptured zone theta dh/dt with dh/dt < 0 can
-                    // exceed what the flow carries away and admits no
-                    // theta >= 0 (no solution), whereas dh/dt fills the
-                    // zone until it runs full and builds pressure.
-                    let coef = self.area[u] * film.volume_rate_per_gap * rate.at(k);
-                    if jfo && coef > 0.0 {
-                        self.sys.b[d] += coef;
-                    } else {
-                        self.sys.r0[u] += coef;
-                    }
-                }
-                Storage::BackwardEuler { dt, previous_content } => {
-                    let coef = self.area[u] * film.volume_height / dt;
-                    if jfo {
-                        self.sys.b[d] += coef;
-                    } else {
-                        self.sys.r0[u] += coef;
-                    }
-                    self.sys.r0[u] -= self.area[u] * previous_content[k] / dt;
-                }
+            // d(theta h_T)/dt = theta_coef theta + constant (Storage docs);
+            // legacy models carry theta = 1.
+            let (theta_coef, constant) = pb.storage.coefficients(k, &film, self.gap[k]);
+            if jfo {
+                self.sys.b[d] += self.area[u] * theta_coef;
+                self.sys.r0[u] += self.area[u] * constant;
+            } else {
+                self.sys.r0[u] += self.area[u] * (theta_coef + constant);
             }
+            self.content_rate[u] = self.area[u] * pb.storage.content_coefficient(k);
         }
         // Fixed (unwetted) unknowns: p = p_boundary.
         for u in 0..self.node_of_unknown.len() {
@@ -876,9 +971,12 @@ impl FilmSolver {
         }
         let span = if g.ny > 1 { g.length.min(g.width) } else { g.length };
         let squeeze_max = match pb.storage {
-            Storage::Squeeze(NodeField::Uniform(v)) => v.abs(),
-            Storage::Squeeze(NodeField::PerNode(v)) => v.iter().fold(0.0f64, |m, x| m.max(x.abs())),
-            Storage::BackwardEuler { dt, .. } => h_min / dt,
+            // The content term of a transient step moves oil, not pressure:
+            // the squeeze rate alone sets the pressure scale.
+            Storage::Squeeze(rate) | Storage::Transient { rate, .. } => match rate {
+                NodeField::Uniform(v) => v.abs(),
+                NodeField::PerNode(v) => v.iter().fold(0.0f64, |m, x| m.max(x.abs())),
+            },
         };
         let hydro = 6.0 * mu_max * pb.speed.abs() * g.length / (h_min * h_min);
         let squeeze = 12.0 * mu_max * squeeze_max * span * span / (h_min * h_min * h_min);
@@ -902,7 +1000,14 @@ impl FilmSolver {
                 for e in self.sys.col_ptr[c]..self.sys.col_ptr[c + 1] {
                     let r = self.sys.row_idx[e];
                     if !self.sys.fixed[r] {
-                        self.sys.scale[r] += self.sys.b[e].abs();
+                        // A short transient step's content term would
+                        // dwarf the fluxes the tolerance is a fraction of;
+                        // it enters only as far as its round-off does (the
+                        // content terms cancel to a few epsilon of their
+                        // size), so round-off never decides convergence.
+                        let content = if r == c { self.content_rate[c] } else { 0.0 };
+                        let round_off = (ROUND_OFF_MARGIN * f64::EPSILON / self.options.tolerance).min(1.0);
+                        self.sys.scale[r] += (self.sys.b[e] - content).abs() + round_off * content;
                     }
                 }
             }
@@ -1046,6 +1151,61 @@ impl FilmSolver {
         Ok(self.summarise(problem, stats))
     }
 
+    /// Solves the film an instant after it stood steady at this gap, for a
+    /// quasi-steady [`Storage::Squeeze`] under JFO.
+    ///
+    /// A film fraction is a state of the film, not a function of the gap:
+    /// a quasi-steady squeeze admits both a full film that expels oil and an
+    /// empty one that has none (a dry, closing film would otherwise carry
+    /// load). This solves the steady film (no squeeze) first, which fixes
+    /// how much oil the gap holds, and then one [`Storage::Transient`] step
+    /// too short for the film fraction to move by more than a thousandth (a
+    /// thousandth of the time the sliding takes across a cell or the squeeze
+    /// takes to close the thinnest gap), which gives the squeeze's pressure
+    /// on that oil. Other
+    /// storage terms and models, and films that do not slide (whose steady
+    /// state fixes no film fraction), are solved as [`FilmSolver::solve`]
+    /// does.
+    /// The counters of both solves are in the summary.
+    pub fn solve_instant(&mut self, problem: &FilmProblem<'_>) -> Result<FilmSummary, FilmError> {
+        let Storage::Squeeze(rate) = problem.storage else { return self.solve(problem, Start::Cold) };
+        self.validate(problem)?;
+        let n = self.grid.len();
+        let rate_max = (0..n).fold(0.0f64, |m, k| m.max(rate.at(k).abs()));
+        // Without sliding the steady film is at rest at the cavitation
+        // pressure with any film fraction: nothing fixes its oil, and the
+        // quasi-steady squeeze of a full film is the answer of record.
+        if self.options.cavitation != Cavitation::Jfo || rate_max == 0.0 || problem.speed == 0.0 {
+            return self.solve(problem, Start::Cold);
+        }
+        let steady = FilmProblem { storage: Storage::Squeeze(NodeField::Uniform(0.0)), ..*problem };
+        let first = self.solve(&steady, Start::Cold)?;
+        let (mut fraction, mut volume) = (vec![0.0; n], vec![0.0; n]);
+        self.oil_state(&mut fraction, &mut volume);
+        let h_min = volume.iter().fold(f64::INFINITY, |m, v| m.min(*v)).max(1e-12);
+        let mut time = h_min / rate_max;
+        if problem.speed != 0.0 {
+            time = time.min(self.grid.dx() / problem.speed.abs());
+        }
+        let transient = FilmProblem {
+            storage: Storage::Transient {
+                dt: INSTANT * time,
+                rate,
+                previous_fraction: &fraction,
+                previous_volume: &volume,
+                reference_gap: None,
+            },
+            ..*problem
+        };
+        let mut summary = self.solve(&transient, Start::Cold)?;
+        let (a, b) = (&mut summary.stats, first.stats);
+        a.newton_iterations += b.newton_iterations;
+        a.numeric_factorizations += b.numeric_factorizations;
+        a.symbolic_factorizations += b.symbolic_factorizations;
+        a.coarse_factorizations += b.coarse_factorizations;
+        Ok(summary)
+    }
+
     fn expand_fields(&mut self, pb: &FilmProblem<'_>) {
         let g = &self.grid;
         for j in 0..g.ny {
@@ -1056,11 +1216,67 @@ impl FilmSolver {
                 let u = self.unknown_of_node[c];
                 if u == NONE {
                     self.p_node[k] = pb.boundary_pressure;
-                    self.th_node[k] = self.boundary_theta[c];
+                    self.th_node[k] = self.edge_fraction(ci, cj, c, pb);
                 } else {
                     self.p_node[k] = self.q[u] * self.sys.p_scale;
                     self.th_node[k] = self.th[u];
                 }
+            }
+        }
+        self.mark_bridged(pb);
+    }
+
+    /// Film fraction reported at an edge node (`c` canonical, at `(i, j)`):
+    /// the supplied one on the upstream edge, elsewhere that of the nearest
+    /// interior node, whose oil is what leaves through the edge (an edge
+    /// node's own film fraction is no unknown of the problem).
+    fn edge_fraction(&self, i: usize, j: usize, c: usize, pb: &FilmProblem<'_>) -> f64 {
+        let g = &self.grid;
+        let upstream = if pb.speed >= 0.0 { Edge::XStart } else { Edge::XEnd };
+        if !g.on_edge(i, j)
+            || self.edge_of(c) == upstream
+            || self.options.cavitation != Cavitation::Jfo
+            || self.options.legacy_shear
+        {
+            return self.boundary_theta[c];
+        }
+        let ii = if g.periodic_x { i } else { i.clamp(1, g.nx - 2) };
+        let jj = if g.ny == 1 || g.periodic_y { j } else { j.clamp(1, g.ny - 2) };
+        let (a, b) = g.canonical(ii, jj);
+        match self.unknown_of_node[g.index(a, b)] {
+            NONE => self.boundary_theta[c],
+            u => self.th[u],
+        }
+    }
+
+    /// Marks the starved inlet's liner-borne layer as not bridging the gap.
+    ///
+    /// Upstream of the first full-film node of a line along the sliding
+    /// direction, a starved JFO film is the oil layer the sliding surface
+    /// carries (`theta h / 2 = h_oil`, App. C): it rides on that surface and
+    /// does not touch the other, so it transmits no shear and dissipates
+    /// nothing. Downstream of a full film, a film fraction below one is a
+    /// ruptured film, whose streamers span the gap and shear in proportion to
+    /// `theta` (Elrod-Adams). A flooded film has no such layer.
+    fn mark_bridged(&mut self, pb: &FilmProblem<'_>) {
+        self.bridged.iter_mut().for_each(|b| *b = true);
+        let g = self.grid;
+        if self.options.cavitation != Cavitation::Jfo
+            || self.options.legacy_shear
+            || pb.supply.is_none()
+            || pb.speed == 0.0
+            || g.periodic_x
+        {
+            return;
+        }
+        for j in 0..g.ny {
+            for step in 0..g.nx {
+                let i = if pb.speed > 0.0 { step } else { g.nx - 1 - step };
+                let k = g.index(i, j);
+                if self.th_node[k] >= FULL_FILM {
+                    break;
+                }
+                self.bridged[k] = false;
             }
         }
     }
@@ -1068,20 +1284,22 @@ impl FilmSolver {
     /// Pressure gradient along x at node (i, j), Pa/m (second order, one-sided
     /// at non-periodic ends).
     fn dpdx(&self, i: usize, j: usize) -> f64 {
+        self.nodal_dx(i, j, |k| self.p_node[k])
+    }
+
+    /// Derivative along x of a nodal field at node (i, j) ([`line_derivative`]).
+    fn nodal_dx(&self, i: usize, j: usize, f: impl Fn(usize) -> f64) -> f64 {
         let g = &self.grid;
-        let dx = g.dx();
-        let p = |ii: usize| self.p_node[g.index(ii, j)];
-        if g.periodic_x {
-            let m = g.nx - 1;
-            let ic = i % m;
-            (p((ic + 1) % m) - p((ic + m - 1) % m)) / (2.0 * dx)
-        } else if i == 0 {
-            (-3.0 * p(0) + 4.0 * p(1) - p(2)) / (2.0 * dx)
-        } else if i == g.nx - 1 {
-            (3.0 * p(i) - 4.0 * p(i - 1) + p(i - 2)) / (2.0 * dx)
-        } else {
-            (p(i + 1) - p(i - 1)) / (2.0 * dx)
+        line_derivative(|ii| f(g.index(ii, j)), i, g.nx, g.periodic_x, g.dx())
+    }
+
+    /// Pressure gradient along y at node (i, j), Pa/m (0 on a one-row grid).
+    fn dpdy(&self, i: usize, j: usize) -> f64 {
+        let g = &self.grid;
+        if g.ny == 1 {
+            return 0.0;
         }
+        line_derivative(|jj| self.p_node[g.index(i, jj)], j, g.ny, g.periodic_y, g.dy())
     }
 
     /// Shear stresses (moving, stationary) at node (i, j) of the last solve, Pa.
@@ -1092,9 +1310,52 @@ impl FilmSolver {
             return (0.0, 0.0);
         }
         let f = self.node_film[k];
-        let couette = self.mu[k] * self.speed * if jfo { self.th_node[k] } else { 1.0 };
+        let couette = self.mu[k] * self.speed * self.shearing_fraction(k);
         let poiseuille = 0.5 * f.shear_pressure_height * self.dpdx(i, j);
         (-couette * f.shear_moving - poiseuille, couette * f.shear_stationary - poiseuille)
+    }
+
+    /// The share of node k's gap that oil bridges: the film fraction of a
+    /// JFO film (0 in a starved inlet's layer), 1 for the legacy models.
+    #[inline]
+    fn shearing_fraction(&self, k: usize) -> f64 {
+        match self.options.cavitation {
+            Cavitation::Jfo if self.bridged[k] => self.th_node[k],
+            Cavitation::Jfo => 0.0,
+            _ if self.wetted_mask[k] => 1.0,
+            _ => 0.0,
+        }
+    }
+
+    /// The whole axial traction on the stationary surface at node (i, j) of
+    /// the last solve, Pa along +x: its wall shear, the pressure on the groove
+    /// flanks and the gauge pressure on its slope, `-(p - p_b) dh_T/dx`
+    /// (module docs of [`crate::film_model`]).
+    pub fn stationary_traction(&self, i: usize, j: usize) -> f64 {
+        let k = self.grid.index(i, j);
+        let f = self.node_film[k];
+        let wall = self.shear_stress(i, j).1;
+        let flank = self.mu[k] * self.speed * self.shearing_fraction(k) * f.flank_couette
+            + f.flank_pressure_height * self.dpdx(i, j);
+        let slope = self.nodal_dx(i, j, |k| self.node_film[k].volume_height);
+        wall + flank - (self.p_node[k] - self.p_boundary) * slope
+    }
+
+    /// Viscous dissipation per unit area at node (i, j) of the last solve,
+    /// W/m^2: `mu int |du/dz|^2 dz` of the local velocity profile (the
+    /// [`LocalFilm`] dissipation coefficients), over the bridged share of
+    /// the gap for the Couette part.
+    pub fn dissipation_density(&self, i: usize, j: usize) -> f64 {
+        let k = self.grid.index(i, j);
+        if self.options.cavitation != Cavitation::Jfo && !self.wetted_mask[k] {
+            return 0.0;
+        }
+        let f = self.node_film[k];
+        let (mu, u) = (self.mu[k], self.speed);
+        let (gx, gy) = (self.dpdx(i, j), self.dpdy(i, j));
+        mu * u * u * self.shearing_fraction(k) * f.dissipation_couette
+            + u * gx * f.dissipation_cross
+            + (gx * gx * f.dissipation_x + gy * gy * f.dissipation_y) / mu
     }
 
     /// Flux through the x-face between (i, j) and (i+1, j), m^3/s, along +x.
@@ -1120,7 +1381,7 @@ impl FilmSolver {
     }
 
     /// Rate of change of the oil stored in the control volume of node (i, j)
-    /// under quasi-steady squeeze, m^3/s (0 for edge nodes).
+    /// of the last solve, m^3/s (0 for edge nodes).
     pub fn storage_rate(&self, i: usize, j: usize, pb: &FilmProblem<'_>) -> f64 {
         let (ci, cj) = self.grid.canonical(i, j);
         let k = self.grid.index(ci, cj);
@@ -1128,21 +1389,9 @@ impl FilmSolver {
         if u == NONE || self.sys.fixed[u] {
             return 0.0;
         }
-        let f = self.node_film[k];
         let theta = if self.options.cavitation == Cavitation::Jfo { self.th[u] } else { 1.0 };
-        match pb.storage {
-            Storage::Squeeze(rate) => {
-                let coef = self.area[u] * f.volume_rate_per_gap * rate.at(k);
-                if coef > 0.0 {
-                    coef * theta
-                } else {
-                    coef
-                }
-            }
-            Storage::BackwardEuler { dt, previous_content } => {
-                self.area[u] * (theta * f.volume_height - previous_content[k]) / dt
-            }
-        }
+        let (theta_coef, constant) = pb.storage.coefficients(k, &self.node_film[k], self.gap[k]);
+        self.area[u] * (theta_coef * theta + constant)
     }
 
     /// Integral of `(p - p_boundary) w(x, y)` over the film, for loads with a
@@ -1195,7 +1444,9 @@ impl FilmSolver {
                 my += a * dp * y;
                 let (tm, ts) = self.shear_stress(i, j);
                 s.friction_moving += a * tm;
-                s.friction_stationary += a * ts;
+                s.wall_shear_stationary += a * ts;
+                s.friction_stationary += a * self.stationary_traction(i, j);
+                s.dissipation += a * self.dissipation_density(i, j);
                 let theta = self.th_node[k];
                 let wetted = if jfo { theta > 0.5 || dp > tol_p } else { self.wetted_mask[k] };
                 if wetted {
@@ -1242,10 +1493,20 @@ impl FilmSolver {
         for j in 0..g.ny {
             for i in 0..g.nx {
                 if g.canonical(i, j) == (i, j) {
-                    s.storage_rate += self.storage_rate(i, j, pb);
+                    let rate = self.storage_rate(i, j, pb);
+                    s.storage_rate += rate;
+                    let k = g.index(i, j);
+                    let u = self.unknown_of_node[k];
+                    if u != NONE && !self.sys.fixed[u] {
+                        let theta = if jfo { self.th[u] } else { 1.0 };
+                        s.oil_volume += self.area[u] * theta * self.node_film[k].volume_height;
+                        s.gap_volume += self.area[u] * self.node_film[k].volume_height;
+                    }
+                    s.squeeze_power -= (self.p_node[g.index(i, j)] - pb.boundary_pressure) * rate;
                 }
             }
         }
+        s.friction_power = -s.friction_moving * pb.speed;
         s
     }
 
@@ -1256,7 +1517,15 @@ impl FilmSolver {
             (false, true) if self.unknown_of_node[kb] == NONE => (kb, q_ab),
             _ => return,
         };
-        match self.edge_of(edge_node) {
+        let edge = self.edge_of(edge_node);
+        if edge != Edge::Reference {
+            if out > 0.0 {
+                flows.total_out += out;
+            } else {
+                flows.total_in -= out;
+            }
+        }
+        match edge {
             Edge::XStart => flows.x_start += out,
             Edge::XEnd => flows.x_end += out,
             Edge::YStart => flows.y_start += out,
@@ -1265,6 +1534,19 @@ impl FilmSolver {
         }
     }
 }
+
+/// The step of [`FilmSolver::solve_instant`] as a share of the film's
+/// fastest time scale: the film fraction moves by about this share. Shorter
+/// steps cost digits: the content term outweighs the fluxes by its inverse.
+const INSTANT: f64 = 1e-3;
+
+/// How many epsilon of a row's largest term its residual may keep from
+/// round-off (the row scales keep that below the tolerance).
+const ROUND_OFF_MARGIN: f64 = 64.0;
+
+/// Film fraction from which a node counts as full film (the complementarity
+/// solve meets `theta = 1` to its tolerance, not exactly).
+const FULL_FILM: f64 = 1.0 - 1e-6;
 
 /// Unknowns above which a cold start first solves the film on a grid of
 /// half the resolution and starts from its interpolated solution.
@@ -1282,7 +1564,29 @@ struct Coarse {
     gap: Vec<f64>,
     viscosity: Vec<f64>,
     rate: Vec<f64>,
-    content: Vec<f64>,
+    fraction: Vec<f64>,
+    volume: Vec<f64>,
+    reference: Vec<f64>,
+}
+
+/// Derivative of the values `v(0..n)` of a line of nodes at node `i`, with
+/// spacing `d`: central, second order; one-sided second order at the ends of
+/// a non-periodic line (first order on a two-node line); a periodic line's
+/// last node is its first.
+fn line_derivative(v: impl Fn(usize) -> f64, i: usize, n: usize, periodic: bool, d: f64) -> f64 {
+    if periodic {
+        let m = n - 1;
+        let ic = i % m;
+        (v((ic + 1) % m) - v((ic + m - 1) % m)) / (2.0 * d)
+    } else if n == 2 {
+        (v(1) - v(0)) / d
+    } else if i == 0 {
+        (-3.0 * v(0) + 4.0 * v(1) - v(2)) / (2.0 * d)
+    } else if i == n - 1 {
+        (3.0 * v(i) - 4.0 * v(i - 1) + v(i - 2)) / (2.0 * d)
+    } else {
+        (v(i + 1) - v(i - 1)) / (2.0 * d)
+    }
 }
 
 /// Bilinear interpolation of a nodal field of `from` at (x, y).
@@ -1327,7 +1631,9 @@ impl FilmSolver {
                 gap: vec![0.0; n],
                 viscosity: vec![0.0; n],
                 rate: vec![0.0; n],
-                content: vec![0.0; n],
+                fraction: vec![0.0; n],
+                volume: vec![0.0; n],
+                reference: vec![0.0; n],
             }));
         }
         let c = self.coarse.as_mut().expect("built above");
@@ -1346,23 +1652,34 @@ impl FilmSolver {
         // canonical node's value, which sampling at x = L must see.
         fine_field(&NodeField::PerNode(&self.gap), &mut c.gap);
         fine_field(&NodeField::PerNode(&self.mu), &mut c.viscosity);
-        let storage = match pb.storage {
+        let transient = match pb.storage {
             Storage::Squeeze(f) => {
                 fine_field(&f, &mut c.rate);
                 None
             }
-            Storage::BackwardEuler { dt, previous_content } => {
-                fine_field(&NodeField::PerNode(previous_content), &mut c.content);
-                Some(dt)
+            Storage::Transient { dt, rate, previous_fraction, previous_volume, reference_gap } => {
+                fine_field(&rate, &mut c.rate);
+                fine_field(&NodeField::PerNode(previous_fraction), &mut c.fraction);
+                fine_field(&NodeField::PerNode(previous_volume), &mut c.volume);
+                if let Some(r) = reference_gap {
+                    fine_field(&NodeField::PerNode(r), &mut c.reference);
+                }
+                Some((dt, reference_gap.is_some()))
             }
         };
         let coarse_problem = FilmProblem {
             gap: &c.gap,
             viscosity: NodeField::PerNode(&c.viscosity),
             speed: pb.speed,
-            storage: match storage {
+            storage: match transient {
                 None => Storage::Squeeze(NodeField::PerNode(&c.rate)),
-                Some(dt) => Storage::BackwardEuler { dt, previous_content: &c.content },
+                Some((dt, reference)) => Storage::Transient {
+                    dt,
+                    rate: NodeField::PerNode(&c.rate),
+                    previous_fraction: &c.fraction,
+                    previous_volume: &c.volume,
+                    reference_gap: reference.then_some(c.reference.as_slice()),
+                },
             },
             boundary_pressure: pb.boundary_pressure,
             cavitation_pressure: pb.cavitation_pressure,
@@ -1374,7 +1691,13 @@ impl FilmSolver {
             Err(FilmError::NotConverged { .. } | FilmError::Singular { .. }) => return Ok(None),
             Err(e) => return Err(e),
         };
-        let (cp, ct) = (c.solver.pressure(), c.solver.film_fraction());
+        // The start takes the supplied film fraction on the coarse edges
+        // (the reported one is the interior's, what leaves through them).
+        let cs = &c.solver;
+        let ct: Vec<f64> = (0..cg.len())
+            .map(|k| if cs.unknown_of_node[k] == NONE { cs.boundary_theta[k] } else { cs.th_node[k] })
+            .collect();
+        let (cp, ct) = (cs.pressure(), ct.as_slice());
         for j in 0..g.ny {
             for i in 0..g.nx {
                 let k = g.index(i, j);

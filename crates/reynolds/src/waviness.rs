@@ -69,6 +69,42 @@
 //!
 //! `shear_stationary` may be negative for deep grooves (recirculation in the
 //! grooves drags the stationary surface forwards); that is physics, not a bug.
+//! It is only the *wall* shear: the grooves' flanks take pressure too.
+//!
+//! # Flanks
+//!
+//! The pressure on the groove flanks pushes the stationary surface along x
+//! with `-<p dw/dxi>` per unit area (the sawtooth's vertical drop included).
+//! With `p = P + G x + p~` (`p~` periodic) and `w = u - <u>` the local gap's
+//! departure from its mean, integration by parts over a wavelength gives
+//! `<w p'>`, which with `p'(xi)` above is
+//!
+//! ```text
+//! tau_flank = mu U flank_couette + G flank_pressure_height
+//! flank_couette         = 6 ( <w hc/g> - C_e <w/g> )
+//! flank_pressure_height = <w/g> / <1/g>
+//! ```
+//!
+//! (the cut included: its gap is `cut_gap`). For a smooth inner film this
+//! is `6 X` and `C_e - <u>`, and the wall shears and the flank then satisfy
+//! the axial momentum balance of the wavelength, `<tau_m> + <tau_s> +
+//! tau_flank = -<u> G`, as the module docs of [`crate::film_model`] require.
+//!
+//! # Dissipation
+//!
+//! With the inner film's dissipation `Phi(u) = mu U^2 d_c + U p' d_x + p'^2
+//! d_p / mu` at every point of the wave and `p' = mu U a + G b`, `a = 6 (hc
+//! - C_e)/g`, `b = (1/g)/<1/g>`, the mean over the lubricated part is
+//!
+//! ```text
+//! dissipation_couette = <d_c> + <d_x a> + <d_p a^2>
+//! dissipation_cross   = <d_x b> + 2 <d_p a b>
+//! dissipation_x       = <d_p b^2>           dissipation_y = <d_y>
+//! ```
+//!
+//! For a smooth inner film the cross term vanishes (`<(u - C_e)/u^3> = 0`
+//! defines `C_e`), `dissipation_x = conductance_x / 12` and
+//! `dissipation_couette = <u^-1> + 3 <(u - C_e)^2 / u^3>`.
 //!
 //! # Contact (the cut)
 //!
@@ -94,8 +130,15 @@
 //! frame where the averages are taken and the one-dimensional flux balance is
 //! exact (a wave on the moving surface would make it unsteady). The film is
 //! full across the wavelength: cavitation inside a groove is not resolved,
-//! the solver's film fraction multiplies the homogenised Couette height as it
-//! would a smooth one.
+//! the solver's film fraction multiplies the homogenised Couette height (and
+//! the Couette shear, flank and dissipation) as it would a smooth one. Where
+//! the macro pressure stands well above the groove's own pressure swing
+//! (about `6 mu U lambda |hc - C_e| / g` over a wavelength) no groove can
+//! cavitate. Where it does not, the grooves' diverging flanks cavitate and
+//! this full-film homogenisation overstates their drag and transport (a
+//! groove-resolved JFO strip at 20 um, 10 um sawtooth, 10 m/s, flooded and
+//! at ambient pressure feels half the liner force); homogenising with
+//! cavitating cells is not done yet.
 //!
 //! # Quadrature
 //!
@@ -401,39 +444,84 @@ struct WaveSums {
     s_s: f64,
     hp_over_g: f64,
     hp_hc_over_g: f64,
+    /// Flank terms, over the whole wave (the cut included): the local gap
+    /// `u` and its products with `hc/g` and `1/g`, and the mean departure
+    /// of `u` from the nominal gap `centre` (0 without a cut; summed apart
+    /// so that the flank height `<u/g>/<1/g> - <u>` keeps its digits).
+    centre: f64,
+    u_departure: f64,
+    u: f64,
+    u_hc_over_g: f64,
+    u_over_g: f64,
+    /// Dissipation terms, over the lubricated part.
+    d_c: f64,
+    d_x_hc_over_g: f64,
+    d_x_over_g: f64,
+    d_p_hc2_over_g2: f64,
+    d_p_hc_over_g2: f64,
+    d_p_over_g2: f64,
+    d_y: f64,
 }
 
 impl WaveSums {
+    /// A lubricated point of the wave at local gap `u`.
     #[inline]
-    fn add_film(&mut self, weight: f64, f: &LocalFilm) {
+    fn add_film(&mut self, weight: f64, u: f64, f: &LocalFilm) {
         let inv_g = 1.0 / f.conductance_x;
         let wg = weight * inv_g;
+        let hc = f.couette_height;
         self.inv_g += wg;
-        self.hc_over_g += wg * f.couette_height;
+        self.hc_over_g += wg * hc;
         self.g_y += weight * f.conductance_y;
         self.hv += weight * f.volume_height;
         self.dhv += weight * f.volume_rate_per_gap;
         self.s_m += weight * f.shear_moving;
         self.s_s += weight * f.shear_stationary;
         self.hp_over_g += wg * f.shear_pressure_height;
-        self.hp_hc_over_g += wg * f.shear_pressure_height * f.couette_height;
+        self.hp_hc_over_g += wg * f.shear_pressure_height * hc;
+        self.add_flank(weight, u, wg, hc);
+        let wg2 = wg * inv_g * f.dissipation_x;
+        self.d_c += weight * f.dissipation_couette;
+        self.d_x_hc_over_g += wg * f.dissipation_cross * hc;
+        self.d_x_over_g += wg * f.dissipation_cross;
+        self.d_p_hc2_over_g2 += wg2 * hc * hc;
+        self.d_p_hc_over_g2 += wg2 * hc;
+        self.d_p_over_g2 += wg2;
+        self.d_y += weight * f.dissipation_y;
     }
 
-    /// The contact part: flow at the cut gap, no squeeze, no film shear.
     #[inline]
-    fn add_cut(&mut self, weight: f64, f: &LocalFilm) {
+    fn add_flank(&mut self, weight: f64, u: f64, wg: f64, hc: f64) {
+        self.u += weight * u;
+        self.u_departure += weight * (u - self.centre);
+        self.u_hc_over_g += wg * u * hc;
+        self.u_over_g += wg * u;
+    }
+
+    /// The contact part at the cut gap `u`: flow, no squeeze, no film shear
+    /// and no film dissipation (the traction there is boundary friction).
+    #[inline]
+    fn add_cut(&mut self, weight: f64, u: f64, f: &LocalFilm) {
         let wg = weight / f.conductance_x;
         self.inv_g += wg;
         self.hc_over_g += wg * f.couette_height;
         self.g_y += weight * f.conductance_y;
         self.hv += weight * f.volume_height;
+        self.add_flank(weight, u, wg, f.couette_height);
     }
 
+    /// The homogenised coefficients (module docs, "Flanks" and
+    /// "Dissipation" for the last six).
     #[inline]
     fn film(&self) -> LocalFilm {
         let conductance_x = 1.0 / self.inv_g;
         let couette = self.hc_over_g * conductance_x;
         let x = self.hp_hc_over_g - couette * self.hp_over_g;
+        // With w = u - <u>: <w hc/g> - C_e <w/g> = <u hc/g> - C_e <u/g>,
+        // since <hc/g> - C_e <1/g> = 0 defines C_e (and the mean, multiplied
+        // by two large sums that cancel, would only add round-off).
+        let ce = couette;
+        let w_hc_over_g = self.u_hc_over_g - ce * self.u_over_g;
         LocalFilm {
             conductance_x,
             conductance_y: self.g_y,
@@ -443,6 +531,14 @@ impl WaveSums {
             shear_moving: self.s_m + 3.0 * x,
             shear_stationary: self.s_s - 3.0 * x,
             shear_pressure_height: self.hp_over_g * conductance_x,
+            flank_couette: 6.0 * w_hc_over_g,
+            flank_pressure_height: (self.u_over_g * conductance_x - self.centre) - self.u_departure,
+            dissipation_couette: self.d_c
+                + 6.0 * (self.d_x_hc_over_g - ce * self.d_x_over_g)
+                + 36.0 * (self.d_p_hc2_over_g2 - 2.0 * ce * self.d_p_hc_over_g2 + ce * ce * self.d_p_over_g2),
+            dissipation_cross: (self.d_x_over_g + 12.0 * (self.d_p_hc_over_g2 - ce * self.d_p_over_g2)) * conductance_x,
+            dissipation_x: self.d_p_over_g2 * conductance_x * conductance_x,
+            dissipation_y: self.d_y,
         }
     }
 }
@@ -530,19 +626,19 @@ impl<M: FilmModel> Waviness<M> {
     fn sums(&self, h: f64, rule: &[(f64, f64)], reach: f64) -> WaveSums {
         let a = self.amplitude;
         let c = self.cut_gap;
-        let mut sums = WaveSums::default();
+        let mut sums = WaveSums { centre: h, ..WaveSums::default() };
         if !h.is_finite() {
             // Not a gap; hand it to the inner model rather than loop on it.
-            sums.add_film(1.0, &self.inner.local(h));
+            sums.add_film(1.0, h, &self.inner.local(h));
             return sums;
         }
         if h + a <= c {
             // The whole wavelength touches: the cut film, no film shear.
-            sums.add_cut(1.0, &self.inner.local(c));
+            sums.add_cut(1.0, c, &self.inner.local(c));
             return sums;
         }
         if a == 0.0 {
-            sums.add_film(1.0, &self.inner.local(h));
+            sums.add_film(1.0, h, &self.inner.local(h));
             return sums;
         }
         match self.profile {
@@ -564,7 +660,7 @@ impl<M: FilmModel> Waviness<M> {
         // 1/(hi - lo), not 1/(2A): the rounded ends must carry weight 1 exactly.
         let inv_len = 1.0 / (hi - lo);
         if start > lo {
-            sums.add_cut((start - lo) * inv_len, &self.inner.local(c));
+            sums.add_cut((start - lo) * inv_len, c, &self.inner.local(c));
         }
         let kinks = self.hints.kinks();
         let mut next = kinks.partition_point(|&k| k <= start);
@@ -585,7 +681,8 @@ impl<M: FilmModel> Waviness<M> {
             let half = 0.5 * (u1 - u0);
             let mid = 0.5 * (u0 + u1);
             for &(x, w) in rule {
-                sums.add_film(w * half * inv_len, &self.inner.local(mid + half * x));
+                let u = mid + half * x;
+                sums.add_film(w * half * inv_len, u, &self.inner.local(u));
             }
             if u1 >= hi {
                 break;
@@ -626,7 +723,7 @@ impl<M: FilmModel> Waviness<M> {
         };
         let (mut phi0, start) = if trough >= c { (0.0, trough) } else { (sinusoid_cut_phase(h, a, c), c) };
         if phi0 > 0.0 {
-            sums.add_cut(phi0 / PI, &self.inner.local(c));
+            sums.add_cut(phi0 / PI, c, &self.inner.local(c));
         }
         let kinks = self.hints.kinks();
         let mut next = kinks.partition_point(|&k| k <= start);
@@ -666,7 +763,8 @@ impl<M: FilmModel> Waviness<M> {
             let mid = phi0 + half;
             let weight = half / PI;
             for &(x, w) in rule {
-                sums.add_film(w * weight, &self.inner.local(gap_at(mid + half * x)));
+                let u = gap_at(mid + half * x);
+                sums.add_film(w * weight, u, &self.inner.local(u));
             }
             if phi1 >= PI {
                 break;
@@ -742,7 +840,7 @@ mod tests {
         (a - b).abs() / b.abs().max(f64::MIN_POSITIVE)
     }
 
-    fn fields(f: &LocalFilm) -> [f64; 8] {
+    fn fields(f: &LocalFilm) -> [f64; crate::film_model::LOCAL_FILM_FIELDS] {
         f.to_array()
     }
 
@@ -751,8 +849,15 @@ mod tests {
     /// scale `scale_s`.
     fn max_rel(a: &LocalFilm, b: &LocalFilm, scale_s: f64) -> f64 {
         let (fa, fb) = (fields(a), fields(b));
-        (0..8)
-            .map(|i| if i == 5 || i == 6 { (fa[i] - fb[i]).abs() / scale_s } else { rel(fa[i], fb[i]) })
+        (0..fa.len())
+            .map(|i| match i {
+                // Shear and flank coefficients, 1/m.
+                5 | 6 | 8 => (fa[i] - fb[i]).abs() / scale_s,
+                // Flank height and the dissipation's cross term (both
+                // lengths, zero in places) against the mean gap.
+                9 | 11 => (fa[i] - fb[i]).abs() / fb[3],
+                _ => rel(fa[i], fb[i]),
+            })
             .fold(0.0, f64::max)
     }
 
@@ -779,6 +884,14 @@ mod tests {
                 shear_moving: 4.0 * i1 - 3.0 * i2 * i2 / i3,
                 shear_stationary: 3.0 * i2 * i2 / i3 - 2.0 * i1,
                 shear_pressure_height: i2 / i3,
+                // <w p'>: 6 mu U X + (C_e - h) dp/dx, X = <h^-1> - C_e <h^-2>.
+                flank_couette: 6.0 * (i1 - i2 * i2 / i3),
+                flank_pressure_height: i2 / i3 - a,
+                // <mu U^2/h + h^3 p'^2/(12 mu)> with the groove's p'(xi).
+                dissipation_couette: 4.0 * i1 - 3.0 * i2 * i2 / i3,
+                dissipation_cross: 0.0,
+                dissipation_x: 1.0 / (12.0 * i3),
+                dissipation_y: (a * a * a + 1.5 * a * b * b) / 12.0,
             },
             i1,
         )
@@ -801,6 +914,10 @@ mod tests {
         let mean = fc * c + 0.5 * (hi * hi - s * s) / len;
         let ce = i2 / i3;
         let x = w1 - ce * w2;
+        // Flanks over the whole wave (w = u - <u>, the cut at u = c):
+        // <w/u^2> - C_e <w/u^3> = <1/u> - C_e <u^-2>.
+        let i1_all = fc / c + w1;
+        let w_over_g = i2 - mean * i3;
         (
             LocalFilm {
                 conductance_x: 1.0 / i3,
@@ -811,6 +928,13 @@ mod tests {
                 shear_moving: w1 + 3.0 * x,
                 shear_stationary: w1 - 3.0 * x,
                 shear_pressure_height: w2 / i3,
+                flank_couette: 6.0 * (i1_all - ce * i2),
+                flank_pressure_height: w_over_g / i3,
+                // Over the lubricated part: <1/u> + 3 <(u - C_e)^2/u^3>.
+                dissipation_couette: w1 + 3.0 * (w1 - 2.0 * ce * w2 + ce * ce * w3),
+                dissipation_cross: (w2 - ce * w3) / i3,
+                dissipation_x: w3 / (12.0 * i3 * i3),
+                dissipation_y: 0.25 * (hi.powi(4) - s.powi(4)) / len / 12.0,
             },
             w1.max(1.0 / hi),
         )
@@ -900,15 +1024,15 @@ mod tests {
             for &r in &[-0.9, -0.5, 0.0, 0.05] {
                 let h = A * (1.0 + r);
                 let phi_c = sinusoid_cut_phase(h, A, c);
-                let mut sums = WaveSums::default();
-                sums.add_cut(phi_c / PI, &wav.inner.local(c));
+                let mut sums = WaveSums { centre: h, ..WaveSums::default() };
+                sums.add_cut(phi_c / PI, c, &wav.inner.local(c));
                 let n = 20_000;
                 let width = (PI - phi_c) / n as f64;
                 for k in 0..n {
                     let mid = phi_c + (k as f64 + 0.5) * width;
                     for &(x, w) in &GAUSS_10 {
                         let u = h - A * (mid + 0.5 * width * x).cos();
-                        sums.add_film(w * 0.5 * width / PI, &wav.inner.local(u.max(c)));
+                        sums.add_film(w * 0.5 * width / PI, u.max(c), &wav.inner.local(u.max(c)));
                     }
                 }
                 let reference = sums.film();
@@ -943,34 +1067,38 @@ mod tests {
                 for &r in &[-0.6, 0.0, 0.4, 1.2, 3.0] {
                     let h = A * (1.0 + r);
                     let c = hinted.cut_gap();
-                    let mut sums = WaveSums::default();
+                    let mut sums = WaveSums { centre: h, ..WaveSums::default() };
                     let n = 20_000;
                     match profile {
                         WaveProfile::Sawtooth => {
                             let (lo, hi) = (h - A, h + A);
                             let start = lo.max(c);
                             if start > lo {
-                                sums.add_cut((start - lo) / (hi - lo), &pc.local(c));
+                                sums.add_cut((start - lo) / (hi - lo), c, &pc.local(c));
                             }
                             let width = (hi - start) / n as f64;
                             for k in 0..n {
                                 let mid = start + (k as f64 + 0.5) * width;
                                 for &(x, w) in &GAUSS_10 {
-                                    sums.add_film(w * 0.5 * width / (hi - lo), &pc.local(mid + 0.5 * width * x));
+                                    sums.add_film(
+                                        w * 0.5 * width / (hi - lo),
+                                        mid + 0.5 * width * x,
+                                        &pc.local(mid + 0.5 * width * x),
+                                    );
                                 }
                             }
                         }
                         WaveProfile::Sinusoid => {
                             let phi_c = if h - A >= c { 0.0 } else { sinusoid_cut_phase(h, A, c) };
                             if phi_c > 0.0 {
-                                sums.add_cut(phi_c / PI, &pc.local(c));
+                                sums.add_cut(phi_c / PI, c, &pc.local(c));
                             }
                             let width = (PI - phi_c) / n as f64;
                             for k in 0..n {
                                 let mid = phi_c + (k as f64 + 0.5) * width;
                                 for &(x, w) in &GAUSS_10 {
                                     let u = h - A * (mid + 0.5 * width * x).cos();
-                                    sums.add_film(w * 0.5 * width / PI, &pc.local(u.max(c)));
+                                    sums.add_film(w * 0.5 * width / PI, u.max(c), &pc.local(u.max(c)));
                                 }
                             }
                         }

@@ -257,10 +257,12 @@ fn bad_input_gives_typed_errors() {
 /// ovality across the arc, slow sliding (0.1 m/s) and a mixed squeeze (one
 /// end closing, the other opening), with and without machining waviness;
 /// a third to a half of it ruptures. Such films made the active-set iteration walk the
-/// rupture boundary one node per iteration from the half-Sommerfeld start,
-/// and made the squeeze term `theta dh/dt` ask closing ruptured nodes for a
-/// negative film fraction; the coarse-grid start and the closing-gap storage
-/// rule must bring every case home in a handful of fine-grid factorisations.
+/// rupture boundary one node per iteration from the half-Sommerfeld start;
+/// the coarse-grid start must bring every case home in a handful of
+/// fine-grid factorisations. A squeezed film is solved an instant after it
+/// stood steady (`solve_instant`): a frozen film fraction cannot hold a
+/// closing, ruptured zone's oil, the transient step of the steady film can
+/// (a dozen factorisations for each of the two solves).
 #[test]
 fn strongly_ruptured_skirt_like_films_converge() {
     use pfric_reynolds::waviness::{WaveProfile, Waviness};
@@ -289,8 +291,14 @@ fn strongly_ruptured_skirt_like_films_converge() {
                 let mut pb = problem(&gap, 0.0995, 0.0, model);
                 pb.viscosity = NodeField::Uniform(0.0136);
                 pb.storage = Storage::Squeeze(NodeField::PerNode(if squeeze { &rate } else { &zeros }));
-                let r = s.solve(&pb, Start::Cold).unwrap_or_else(|e| panic!("{nx}x{ny} squeeze {squeeze}: {e}"));
-                assert!(r.stats.numeric_factorizations <= 12, "{nx}x{ny}: {:?}", r.stats);
+                let r = s.solve_instant(&pb).unwrap_or_else(|e| panic!("{nx}x{ny} squeeze {squeeze}: {e}"));
+                let limit = if squeeze { 24 } else { 12 };
+                assert!(
+                    r.stats.numeric_factorizations <= limit,
+                    "{nx}x{ny} squeeze {squeeze} wavy {}: {:?}",
+                    model.local(1e-5).flank_couette != 0.0,
+                    r.stats
+                );
                 assert!(
                     r.cavitated_fraction > 0.3,
                     "{nx}x{ny}: the case must rupture widely: {}",

@@ -1,11 +1,12 @@
 //! The tabulated film model against the model it tabulates.
 
 use pfric_reynolds::film_model::Tabulated;
+use pfric_reynolds::film_model::LOCAL_FILM_FIELDS;
 use pfric_reynolds::flow_factors::PatirCheng;
 use pfric_reynolds::waviness::{WaveProfile, Waviness};
 use pfric_reynolds::{FilmModel, LocalFilm};
 
-fn coefficients(f: LocalFilm) -> [f64; 8] {
+fn coefficients(f: LocalFilm) -> [f64; LOCAL_FILM_FIELDS] {
     f.to_array()
 }
 
@@ -23,7 +24,7 @@ fn worst_error(model: &dyn FilmModel, table: &Tabulated, lo: f64, hi: f64) -> f6
         gaps.push(h + 1e-9 * ((k * 2654435761) % 997) as f64 / 997.0);
         h += 0.0137e-6 + 0.003 * h.abs();
     }
-    let mut largest = [0.0f64; 8];
+    let mut largest = [0.0f64; LOCAL_FILM_FIELDS];
     for &h in &gaps {
         for (m, v) in largest.iter_mut().zip(coefficients(model.local(h))) {
             *m = m.max(v.abs());
@@ -32,10 +33,16 @@ fn worst_error(model: &dyn FilmModel, table: &Tabulated, lo: f64, hi: f64) -> f6
     let mut worst: f64 = 0.0;
     for &h in &gaps {
         let (a, b) = (coefficients(model.local(h)), coefficients(table.local(h)));
-        for i in 0..8 {
-            // shear_stationary changes sign steeply at the crests' first
-            // contact; it is compared on the scale of shear_moving there.
-            let scale = if i == 6 { a[6].abs().max(a[5].abs()) } else { a[i].abs() };
+        for i in 0..LOCAL_FILM_FIELDS {
+            // shear_stationary and the flank terms change sign steeply at the
+            // crests' first contact, and the dissipation's cross term passes
+            // through zero; they are compared on the scale of shear_moving
+            // (1/m) or of the mean gap (m) there.
+            let scale = match i {
+                6 | 8 => a[i].abs().max(a[5].abs()),
+                9 | 11 => a[i].abs().max(a[3].abs()),
+                _ => a[i].abs(),
+            };
             worst = worst.max((a[i] - b[i]).abs() / scale.max(1e-6 * largest[i]));
         }
     }
