@@ -65,7 +65,13 @@ fn incline_dissipation_matches_quadrature_of_the_profile() {
     };
     let simpson = (0..=n)
         .map(|i| {
-            let w = if i == 0 || i == n { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+            let w = if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
             w * phi(i as f64 * dx)
         })
         .sum::<f64>()
@@ -86,7 +92,11 @@ fn incline_dissipation_matches_quadrature_of_the_profile() {
 /// The periodic Couette film with 10 um sawtooth grooves on a 20 um gap.
 fn couette_case(resolved: Option<usize>) -> (String, Option<String>) {
     let (nx, gap, waviness) = match resolved {
-        None => (201, "kind = \"uniform\"\nh_um = 20.0\n".to_string(), "[waviness]\nprofile = \"sawtooth\"\namplitude_um = 10.0\n"),
+        None => (
+            201,
+            "kind = \"uniform\"\nh_um = 20.0\n".to_string(),
+            "[waviness]\nprofile = \"sawtooth\"\namplitude_um = 10.0\n",
+        ),
         Some(n) => (n, "kind = \"file\"\nfile = \"gap.csv\"\n".to_string(), ""),
     };
     let text = format!(

@@ -128,7 +128,10 @@ fn rows() -> Vec<Row> {
             Kind::Relative,
             grids(),
             e(&|x| {
-                rel(x.f("friction_stationary_n"), (r.friction_stationary() + r.pressure_force_x_on_stationary()) * width)
+                rel(
+                    x.f("friction_stationary_n"),
+                    (r.friction_stationary() + r.pressure_force_x_on_stationary()) * width,
+                )
             }),
             true,
         ));

@@ -46,8 +46,9 @@ fn incline_slider_matches_closed_form_at_second_order() {
         assert!((run.f("x_p_max_m") - r.x_max()).abs() <= 0.5 * dx + 1e-12, "nx {nx}");
         assert_eq!(run.f("cavitated_fraction"), 0.0);
     }
-    for (name, e) in
-        ["load", "friction moving", "axial force stationary", "wall shear stationary"].iter().zip(err[..3].iter().chain(&err[4..]))
+    for (name, e) in ["load", "friction moving", "axial force stationary", "wall shear stationary"]
+        .iter()
+        .zip(err[..3].iter().chain(&err[4..]))
     {
         for p in orders(e) {
             assert!((p - 2.0).abs() < 0.1, "{name}: orders {:?} errors {e:?}", orders(e));

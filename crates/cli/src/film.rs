@@ -593,9 +593,11 @@ pub fn solve_case(case: &FilmCase) -> Result<(FilmSolver, FilmReport)> {
             s.flows.total_in - s.flows.total_out - s.storage_rate,
             // Round-off of an empty film is measured against what the
             // sliding could carry through it.
-            s.flows.total_in.max(s.flows.total_out).max(s.storage_rate.abs()).max(
-                0.5 * case.speed.abs() * s.min_gap.max(0.0) * case.grid.width,
-            ),
+            s.flows
+                .total_in
+                .max(s.flows.total_out)
+                .max(s.storage_rate.abs())
+                .max(0.5 * case.speed.abs() * s.min_gap.max(0.0) * case.grid.width),
         ),
         flow_out_x_start_m3_s: s.flows.x_start,
         flow_out_x_end_m3_s: s.flows.x_end,
