@@ -138,8 +138,9 @@ impl NodeField<'_> {
 /// How the oil stored in the gap changes in time.
 ///
 /// The storage of a control volume is `d(theta h_T)/dt` per unit area
-/// (`h_T` the film model's `volume_height`); it must never create oil: a
-/// closing, partly filled film loses only the oil it has.
+/// (`h_T` the film model's `volume_height`). [`Storage::Transient`] keeps the
+/// oil count exactly; the quasi-steady [`Storage::Squeeze`] does not where a
+/// ruptured zone closes (see there).
 #[derive(Clone, Copy, Debug)]
 pub enum Storage<'a> {
     /// Quasi-steady squeeze with the nominal gap rate dh/dt in m/s
@@ -996,17 +997,16 @@ impl FilmSolver {
             self.sys.scale[u] = if self.sys.fixed[u] { 1.0 } else { d * p_scale };
         }
         if self.sys.jfo {
+            // A short transient step's content term would dwarf the fluxes
+            // the tolerance is a fraction of; it enters only as far as its
+            // round-off does (the content terms cancel to a few epsilon of
+            // their size), so round-off never decides convergence.
+            let round_off = (ROUND_OFF_MARGIN * f64::EPSILON / self.options.tolerance).min(1.0);
             for c in 0..n {
                 for e in self.sys.col_ptr[c]..self.sys.col_ptr[c + 1] {
                     let r = self.sys.row_idx[e];
                     if !self.sys.fixed[r] {
-                        // A short transient step's content term would
-                        // dwarf the fluxes the tolerance is a fraction of;
-                        // it enters only as far as its round-off does (the
-                        // content terms cancel to a few epsilon of their
-                        // size), so round-off never decides convergence.
                         let content = if r == c { self.content_rate[c] } else { 0.0 };
-                        let round_off = (ROUND_OFF_MARGIN * f64::EPSILON / self.options.tolerance).min(1.0);
                         self.sys.scale[r] += (self.sys.b[e] - content).abs() + round_off * content;
                     }
                 }
@@ -1162,11 +1162,10 @@ impl FilmSolver {
     /// too short for the film fraction to move by more than a thousandth (a
     /// thousandth of the time the sliding takes across a cell or the squeeze
     /// takes to close the thinnest gap), which gives the squeeze's pressure
-    /// on that oil. Other
-    /// storage terms and models, and films that do not slide (whose steady
-    /// state fixes no film fraction), are solved as [`FilmSolver::solve`]
-    /// does.
-    /// The counters of both solves are in the summary.
+    /// on that oil. Other storage terms and models, and films that do not
+    /// slide (whose steady state fixes no film fraction), are solved as
+    /// [`FilmSolver::solve`] does. The counters of both solves are in the
+    /// summary.
     pub fn solve_instant(&mut self, problem: &FilmProblem<'_>) -> Result<FilmSummary, FilmError> {
         let Storage::Squeeze(rate) = problem.storage else { return self.solve(problem, Start::Cold) };
         self.validate(problem)?;
@@ -1183,10 +1182,7 @@ impl FilmSolver {
         let (mut fraction, mut volume) = (vec![0.0; n], vec![0.0; n]);
         self.oil_state(&mut fraction, &mut volume);
         let h_min = volume.iter().fold(f64::INFINITY, |m, v| m.min(*v)).max(1e-12);
-        let mut time = h_min / rate_max;
-        if problem.speed != 0.0 {
-            time = time.min(self.grid.dx() / problem.speed.abs());
-        }
+        let time = (h_min / rate_max).min(self.grid.dx() / problem.speed.abs());
         let transient = FilmProblem {
             storage: Storage::Transient {
                 dt: INSTANT * time,
@@ -1496,13 +1492,13 @@ impl FilmSolver {
                     let rate = self.storage_rate(i, j, pb);
                     s.storage_rate += rate;
                     let k = g.index(i, j);
+                    s.squeeze_power -= (self.p_node[k] - pb.boundary_pressure) * rate;
                     let u = self.unknown_of_node[k];
                     if u != NONE && !self.sys.fixed[u] {
                         let theta = if jfo { self.th[u] } else { 1.0 };
                         s.oil_volume += self.area[u] * theta * self.node_film[k].volume_height;
                         s.gap_volume += self.area[u] * self.node_film[k].volume_height;
                     }
-                    s.squeeze_power -= (self.p_node[g.index(i, j)] - pb.boundary_pressure) * rate;
                 }
             }
         }
