@@ -8,6 +8,15 @@ fn case() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases/waukesha-f18gl.toml")
 }
 
+/// Largest oil-count miss of a side over the cycle, relative to the oil
+/// through it: the limit above which `pfric cycle` warns (measured on the
+/// 12 x 6 grid: 4.8e-4 thrust, 1.4e-4 anti-thrust).
+const MASS_LIMIT: f64 = 1e-3;
+/// Largest energy miss of a side on the coarse 12 x 6 grid (measured: -1.8e-2
+/// thrust, 7.9e-4 anti-thrust; the thrust film's pressure peak near firing is
+/// a few cells wide there, and the miss falls with the grid).
+const ENERGY_LIMIT: f64 = 3e-2;
+
 fn pfric() -> Command {
     Command::new(env!("CARGO_BIN_EXE_pfric"))
 }
@@ -60,7 +69,23 @@ fn shipped_case_runs_and_writes_its_outputs() {
     let mut lines = text.lines();
     let header = lines.next().unwrap();
     assert!(header.starts_with("ca_deg,e_t_um,e_b_um,thrust_min_gap_um"), "{header}");
-    assert_eq!(lines.count(), 721);
+    // The friction power is the liner's traction times the sliding speed:
+    // never negative, on either side, at any crank angle (by the skirt's
+    // wall shear alone it went to -19.5 W at 380 deg).
+    let columns: Vec<&str> = header.split(',').collect();
+    let power: Vec<usize> = ["thrust_friction_power_w", "antithrust_friction_power_w"]
+        .iter()
+        .map(|c| columns.iter().position(|h| h == c).unwrap_or_else(|| panic!("no {c}")))
+        .collect();
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 721);
+    for row in &rows {
+        let cells: Vec<&str> = row.split(',').collect();
+        for &c in &power {
+            let p: f64 = cells[c].parse().unwrap();
+            assert!(p >= 0.0, "negative friction power {p} W at {} deg", cells[0]);
+        }
+    }
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap()).unwrap();
     for key in [
@@ -81,8 +106,31 @@ fn shipped_case_runs_and_writes_its_outputs() {
         "factorizations",
         "bdf_steps",
         "wall_s",
+        "thrust_oil_in_mm3",
+        "thrust_oil_out_mm3",
+        "thrust_oil_stored_mm3",
+        "thrust_film_friction_work_j",
+        "thrust_squeeze_work_j",
+        "thrust_dissipation_j",
+        "antithrust_mass_balance",
+        "antithrust_energy_balance",
     ] {
         assert!(s[key].is_number(), "summary.json lacks {key}: {s}");
+    }
+    // Each side's oil count closes over the cycle (the transient film keeps
+    // its oil; what is left is the step's second-order miss, which the
+    // integrator holds near 1e-3 of the oil through the film per step), and
+    // the liner's friction work plus the squeeze work equals the viscous
+    // dissipation by quadrature of the velocity profile to the coarse 12 x 6
+    // grid's discretisation error (a few percent; 0.6 % on the shipped 20 x
+    // 10 grid).
+    for side in ["thrust", "antithrust"] {
+        let m = s[format!("{side}_mass_balance")].as_f64().unwrap();
+        let e = s[format!("{side}_energy_balance")].as_f64().unwrap();
+        assert!(m.abs() < MASS_LIMIT, "{side} oil balance {m:e}");
+        assert!(e.abs() < ENERGY_LIMIT, "{side} energy balance {e:e}");
+        let hydro = s[format!("{side}_film_friction_work_j")].as_f64().unwrap();
+        assert!(hydro > 0.0, "{side} friction work {hydro}");
     }
     assert_eq!(s["status"], "ok", "{s}");
     // The inputs are recorded as given, --set included.
@@ -175,6 +223,7 @@ fn a_failed_run_keeps_its_rows() {
             "skirt.clearance_um=15",
             "oil.film_um=15",
             "compliance.coupling=fixed-point",
+            "compliance.elastic_squeeze=false",
             "solver.refine_on_failure=false",
         ],
     );
@@ -204,6 +253,7 @@ fn a_coupling_failure_is_retried_on_a_finer_grid_and_recorded() {
             "skirt.clearance_um=15",
             "oil.film_um=15",
             "compliance.coupling=fixed-point",
+            "compliance.elastic_squeeze=false",
         ],
     );
     assert!(err.contains("on the 18 x 9 film grid, after its coupling had failed on 12 x 6"), "{err}");
@@ -217,20 +267,33 @@ fn a_coupling_failure_is_retried_on_a_finer_grid_and_recorded() {
 /// Thermal growth: an aluminium skirt at 150-200 C in a cast-iron liner at
 /// 105-175 C closes a 250 um cold clearance by roughly 100-170 um
 /// (76 mm x (2.1e-5 x 130..180 K - 1.1e-5 x 85..155 K)), so the hot run
-/// runs closer to the liner than the cold one. (Rigid skirt: at 250 um the
-/// piston slaps across the bore, and on this test's coarse 12 x 6 grid the
-/// compliant coupling stalls at the anti-thrust impact; thermal growth is
-/// what is tested.)
+/// runs closer to the liner than the cold one. The measure is the sum of the
+/// two sides' smallest gaps averaged over the cycle: the piston's lateral
+/// position cancels from it, so it is twice the running clearance plus the
+/// profile, and thermal growth must take 200-340 um off it (in the test:
+/// more than 150 um). (Rigid skirt: thermal growth is what is tested.)
 #[test]
 fn thermal_growth_closes_the_clearance() {
     let dir = tempfile::tempdir().unwrap();
-    let min_gap = |enabled: &str| -> f64 {
+    let gap_sum = |enabled: &str| -> f64 {
         let set = format!("thermal.enabled={enabled}");
         let args = ["--set", "skirt.clearance_um=250", "--set", &set, "--set", "compliance.model=rigid"];
-        run_case(dir.path(), enabled, 12, &args)["min_gap_um"].as_f64().unwrap()
+        run_case(dir.path(), enabled, 12, &args);
+        let mut reader = csv::Reader::from_path(dir.path().join(enabled).join("cycle.csv")).unwrap();
+        let header = reader.headers().unwrap().clone();
+        let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+        let (t, a) = (col("thrust_min_gap_um"), col("antithrust_min_gap_um"));
+        let rows: Vec<f64> = reader
+            .records()
+            .map(|r| {
+                let r = r.unwrap();
+                r[t].parse::<f64>().unwrap() + r[a].parse::<f64>().unwrap()
+            })
+            .collect();
+        rows.iter().sum::<f64>() / rows.len() as f64
     };
-    let (cold, hot) = (min_gap("false"), min_gap("true"));
-    assert!(hot < cold, "hot {hot} um vs cold {cold} um");
+    let (cold, hot) = (gap_sum("false"), gap_sum("true"));
+    assert!(cold - hot > 150.0, "hot {hot} um vs cold {cold} um");
 }
 
 /// A condensed-FE compliance file whose nodes are the film grid's reproduces

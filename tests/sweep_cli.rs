@@ -83,7 +83,7 @@ fn a_failing_run_does_not_stop_the_sweep_and_jobs_do_not_change_results() {
         &format!(
             "{CHEAP}[[point]]\ncompliance.model = \"rigid\"\n\
              [[point]]\ncompliance.model = \"rigid\"\nskirt.clearance_um = 80.0\noil.grade = \"SAE-20\"\n\
-             [[point]]\ncompliance.model = \"built-in\"\ncompliance.coupling = \"fixed-point\"\ncompliance.max_iterations = 1\ncompliance.tolerance_um = 1e-6\n"
+             [[point]]\ncompliance.model = \"built-in\"\ncompliance.coupling = \"fixed-point\"\ncompliance.elastic_squeeze = false\ncompliance.max_iterations = 1\ncompliance.tolerance_um = 1e-6\n"
         ),
     );
     let mut results = Vec::new();

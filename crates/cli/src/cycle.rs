@@ -302,8 +302,43 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
         result.counters.bdf_steps,
         wall
     )?;
+    let balances = &result.summary.balances;
+    writeln!(
+        out,
+        "  balances (thrust, anti-thrust): oil {:.1e}, {:.1e}; energy {:.1e}, {:.1e}",
+        balances[0].mass_balance, balances[1].mass_balance, balances[0].energy_balance, balances[1].energy_balance
+    )?;
+    for warning in balance_warnings(&result) {
+        eprintln!("warning: {}: {warning}", values.file.display());
+    }
     writeln!(out, "  wrote cycle.csv, summary.json, {} snapshot files, {} pictures", snaps.len(), pictures.len())?;
     Ok(())
+}
+
+/// Relative imbalance above which a run's film balances are worth a warning.
+pub const BALANCE_WARNING: f64 = 1e-3;
+
+/// The film balances of a run that miss by more than [`BALANCE_WARNING`],
+/// as sentences saying what to try.
+pub fn balance_warnings(result: &CycleResult) -> Vec<String> {
+    let mut warnings = Vec::new();
+    for (side, b) in ["thrust", "anti-thrust"].iter().zip(&result.summary.balances) {
+        if b.mass_balance.abs() > BALANCE_WARNING {
+            warnings.push(format!(
+                "the {side} film's oil count misses by {:.1e} of the oil through it over the cycle (limit {:.0e}); \
+                 a smaller solver.max_step_deg or solver.rtol resolves the film's transients better",
+                b.mass_balance, BALANCE_WARNING
+            ));
+        }
+        if b.energy_balance.abs() > BALANCE_WARNING {
+            warnings.push(format!(
+                "the {side} film's friction and squeeze work miss its viscous dissipation by {:.1e} (limit {:.0e}); \
+                 the film grid does not resolve the film: try more film.axial_nodes and film.circumferential_nodes",
+                b.energy_balance, BALANCE_WARNING
+            ));
+        }
+    }
+    warnings
 }
 
 /// An error and its causes, each once, joined by `: ` (as summary.json and

@@ -7,7 +7,7 @@ use anyhow::{bail, Context, Result};
 
 use pfric_contact::{GreenwoodTripp, Material, Roughness};
 use pfric_dynamics::compliance::{ComplianceMatrix, EdgeSupport, SkirtGrid, SkirtShell};
-use pfric_dynamics::cycle::{
+use pfric_dynamics::cycle::{FilmStorage, 
     ContactSettings, Coupling, CycleOptions, EngineCase, FilmSettings, Texture, Thermal, Viscosity,
 };
 use pfric_dynamics::gas::{CylinderGeometry, CylinderPressure, Interpolation, SingleZoneParams};
@@ -119,6 +119,7 @@ pub static KEYS: &[KeySpec] = &[
     KeySpec { path: "compliance.side_support", kind: Kind::Choice(&["simply-supported", "clamped"]), unit: "-", default: D::Text("simply-supported"), doc: "How the pin bosses hold the skirt's side edges." },
     KeySpec { path: "compliance.coupling", kind: Kind::Choice(&["newton", "fixed-point"]), unit: "-", default: D::Text("newton"), doc: "Deformation coupling: `newton` (Ch. 5's combined system, Newton's method with the film's and the contact's linearisation) or `fixed-point` (the legacy relaxed iteration; fails to converge where the skirt presses on the liner)." },
     real("compliance.relaxation", 0.01, 1.0, 1.0, "-", D::Real(0.5), "Initial relaxation of the fixed-point coupling (then adapted by Aitken's rule)."),
+    KeySpec { path: "compliance.elastic_squeeze", kind: Kind::Bool, unit: "-", default: D::Bool(true), doc: "The film feels the rate of the skirt's elastic deformation as well as the rigid motion's (MODEL.md Section 4). Needs `film.storage = \"transient\"` and `compliance.coupling = \"newton\"`; `false` is the quasi-static deformation." },
     real("compliance.tolerance_um", 1e-6, 10.0, UM, "um", D::Real(0.01), "Largest change of the elastic gap accepted as converged."),
     KeySpec { path: "compliance.max_iterations", kind: Kind::Int { min: 1, max: 10000 }, unit: "-", default: D::Int(200), doc: "Coupling iterations per evaluation." },
     KeySpec { path: "thermal.enabled", kind: Kind::Bool, unit: "-", default: D::Bool(false), doc: "Thermal growth of skirt and liner (off in the thesis baseline)." },
@@ -131,6 +132,7 @@ pub static KEYS: &[KeySpec] = &[
     KeySpec { path: "film.circumferential_nodes", kind: Kind::Int { min: 3, max: 400 }, unit: "-", default: D::Int(10), doc: "Film nodes across each side." },
     KeySpec { path: "film.cavitation", kind: Kind::Choice(&["jfo", "reynolds", "half-sommerfeld", "none"]), unit: "-", default: D::Text("jfo"), doc: "Cavitation model." },
     real("film.cavitation_bar", -1.0, 0.0, BAR, "bar", D::Real(0.0), "Cavitation pressure, gauge against the crankcase (at most 0)."),
+    KeySpec { path: "film.storage", kind: Kind::Choice(&["quasi-steady", "transient"]), unit: "-", default: D::Text("transient"), doc: "How the film stores oil in time: `transient` (`d(theta h)/dt`, the film's oil carried from each integrator step to the next: a closing, ruptured film fills instead of expelling oil it does not hold, and a dry skirt stays dry) or `quasi-steady` (the legacy squeeze `dh/dt` at a frozen film fraction, several times cheaper: where a ruptured zone closes it expels oil at the full-film rate and so creates oil, by as much as summary.json's oil balances show; needs `compliance.elastic_squeeze = false`)." },
     real("solver.rtol", 1e-8, 1e-2, 1.0, "-", D::Real(1e-4), "Relative tolerance of the BDF integrator."),
     real("solver.atol_um", 1e-6, 10.0, UM, "um", D::Real(0.01), "Absolute tolerance on the eccentricities."),
     KeySpec { path: "solver.max_cycles", kind: Kind::Int { min: 1, max: 100 }, unit: "-", default: D::Int(8), doc: "Cycles allowed to become periodic." },
@@ -306,6 +308,10 @@ pub fn build(v: &Values) -> Result<CycleCase> {
         oil_film: if v.bool("oil.flooded") { None } else { Some(v.real("oil.film_um")) },
         boundary_pressure: 0.0,
         cavitation_pressure: v.real("film.cavitation_bar"),
+        storage: match v.text("film.storage") {
+            "transient" => FilmStorage::Transient,
+            _ => FilmStorage::QuasiSteady,
+        },
     };
     let amplitude = v.real("skirt.waviness_um");
     let wave = match v.text("skirt.waviness_profile") {
@@ -459,6 +465,7 @@ pub fn build(v: &Values) -> Result<CycleCase> {
             contact,
             compliance,
             coupling,
+            elastic_squeeze: v.bool("compliance.elastic_squeeze"),
             thermal,
         },
         options,

@@ -44,6 +44,8 @@ const UM_PER_M: f64 = 1e6;
 const MM_PER_M: f64 = 1e3;
 /// m^2 to mm^2.
 const MM2_PER_M2: f64 = 1e6;
+/// mm^3 per m^3.
+const MM3_PER_M3: f64 = 1e9;
 /// Pa to MPa.
 const MPA_PER_PA: f64 = 1e-6;
 /// Pa to kPa.
@@ -167,7 +169,13 @@ fn json_number(v: f64) -> Value {
 /// `coupling_iterations`, `coupling_jacobians`, `coupling_stalls`,
 /// `coupling_levenberg` (totals over the run), and
 /// `reynolds_solves_per_cycle`, `factorizations_per_cycle`,
-/// `bdf_steps_per_cycle` (totals over the cycles run).
+/// `bdf_steps_per_cycle` (totals over the cycles run), and per side
+/// (`thrust_`, `antithrust_`) the film's balances over the last cycle:
+/// `oil_in_mm3`, `oil_out_mm3`, `oil_stored_mm3`, `mass_balance`
+/// (`(in - out - stored) / max(in, out)`), `film_friction_work_j` (the liner's
+/// traction), `squeeze_work_j`, `dissipation_j` (by quadrature of the velocity
+/// profile) and `energy_balance` (`(friction + squeeze - dissipation) /
+/// dissipation`).
 pub fn summary_json(result: &CycleResult, extra: Map<String, Value>) -> Value {
     let s = &result.summary;
     let c = &result.counters;
@@ -217,6 +225,19 @@ pub fn summary_json(result: &CycleResult, extra: Map<String, Value>) -> Value {
     ];
     for (key, n) in counts {
         m.insert(key.to_string(), Value::from(n));
+    }
+    for (side, b) in SIDE_PREFIXES.iter().zip(&s.balances) {
+        let mut real = |key: &str, v: f64| {
+            m.insert(format!("{side}{key}"), json_number(v));
+        };
+        real("oil_in_mm3", b.oil_in * MM3_PER_M3);
+        real("oil_out_mm3", b.oil_out * MM3_PER_M3);
+        real("oil_stored_mm3", b.oil_stored * MM3_PER_M3);
+        real("mass_balance", b.mass_balance);
+        real("film_friction_work_j", b.friction_work);
+        real("squeeze_work_j", b.squeeze_work);
+        real("dissipation_j", b.dissipation);
+        real("energy_balance", b.energy_balance);
     }
     m.insert("periodic".to_string(), Value::Bool(s.periodic));
     m.insert(
@@ -879,6 +900,7 @@ fn widen_extent(range: Option<(f64, f64)>) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use pfric_dynamics::cycle::FilmBalance;
     use approx::assert_relative_eq;
     use pfric_dynamics::cycle::{CycleCounters, CycleSummary};
     use pfric_dynamics::skirt::Side;
@@ -946,6 +968,19 @@ mod tests {
             periodic: true,
             last_cycle_change: 2.0e-8,
             imep: 1.1e6,
+            balances: [
+                FilmBalance {
+                    oil_in: 2.0e-6,
+                    oil_out: 1.9e-6,
+                    oil_stored: 0.1e-6,
+                    mass_balance: 1e-5,
+                    friction_work: 0.3,
+                    squeeze_work: 0.05,
+                    dissipation: 0.35,
+                    energy_balance: -2e-4,
+                },
+                FilmBalance { oil_in: 1.0e-6, ..Default::default() },
+            ],
         };
         let counters = CycleCounters {
             reynolds_solves: 1000,
@@ -1077,6 +1112,10 @@ mod tests {
             "coupling_stalls",
             "coupling_levenberg",
             "cycle_changes_um",
+            "thrust_oil_out_mm3",
+            "thrust_film_friction_work_j",
+            "antithrust_mass_balance",
+            "antithrust_energy_balance",
             "wall_s",
             "case",
             "status",
@@ -1099,6 +1138,13 @@ mod tests {
         assert_relative_eq!(f("slap_energy_j"), 0.02);
         assert_relative_eq!(f("max_dh_over_h"), 0.08);
         assert_relative_eq!(f("max_dh_over_h_ca_deg"), 372.5);
+        assert_relative_eq!(f("thrust_oil_in_mm3"), 2000.0, max_relative = 1e-12);
+        assert_relative_eq!(f("thrust_oil_stored_mm3"), 100.0, max_relative = 1e-12);
+        assert_relative_eq!(f("thrust_mass_balance"), 1e-5);
+        assert_relative_eq!(f("thrust_squeeze_work_j"), 0.05);
+        assert_relative_eq!(f("thrust_dissipation_j"), 0.35);
+        assert_relative_eq!(f("thrust_energy_balance"), -2e-4);
+        assert_relative_eq!(f("antithrust_oil_in_mm3"), 1000.0, max_relative = 1e-12);
         assert_eq!(json["film_axial_nodes"], 6);
         assert_eq!(json["film_circumferential_nodes"], 4);
         assert_relative_eq!(f("last_cycle_change_um"), 0.02, max_relative = 1e-12);

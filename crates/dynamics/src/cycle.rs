@@ -18,19 +18,35 @@
 //!    film (averaged Reynolds, JFO cavitation, starved inlet) gives the
 //!    pressure and shear; Greenwood-Tripp and the wavy-crest contact give the
 //!    contact pressure; the skirt's compliance adds `dh = C p_total`
-//!    (fixed-point iteration with relaxation);
+//!    (Newton's method on the coupled system, or the legacy relaxed
+//!    fixed-point iteration);
 //! 5. the resultants load the equations of motion ([`crate::piston`]), which
 //!    give `e''`; the friction powers `F_f U` drive the work states.
 //!
-//! The film problems are quasi-steady: each is solved for the current gap
-//! and squeeze rate, warm-started from the previous evaluation.
+//! # Conservation
+//!
+//! - Momentum: the film's friction on the skirt is minus its force on the
+//!   liner (massless oil, ambient edges), so it is taken as the liner's
+//!   traction, node by node, at the node's arm; the skirt's wall shear alone
+//!   would miss the pressure on its slope and groove flanks.
+//! - Mass: the film stores `d(theta h_T)/dt` ([`FilmStorage::Transient`]):
+//!   the film fraction and mean gap of the integrator's last accepted step
+//!   are where each film step starts, so a closing, ruptured film fills up
+//!   instead of expelling oil it does not hold, and a dry skirt stays dry.
+//!   The squeeze rate is the rigid motion's plus, with the elastic squeeze,
+//!   the deformation's over the step (MODEL.md Section 4).
+//! - Every accepted step adds its film's edge flows, storage, friction
+//!   power, squeeze power and viscous dissipation to per-side sums
+//!   ([`FilmBalance`] in the summary): the oil count closes against the oil
+//!   content's change, the liner's friction work plus the squeeze work
+//!   against the dissipation (a quadrature of the velocity profile).
 
 use pfric_contact::{GreenwoodTripp, WavyContact};
 use pfric_reynolds::film_model::Tabulated;
 use pfric_reynolds::flow_factors::PatirCheng;
 use pfric_reynolds::waviness::{WaveProfile, Waviness};
 use pfric_reynolds::{
-    Cavitation, FilmModel, FilmProblem, FilmSolver, NodeField, Smooth, SolverOptions, Start, Storage,
+    Cavitation, FilmModel, FilmProblem, FilmSolver, FilmSummary, NodeField, Smooth, SolverOptions, Start, Storage,
 };
 
 use crate::bdf::{AbsTol, Bdf, BdfError, BdfOptions, OdeSystem};
@@ -164,7 +180,16 @@ struct NewtonJacobian {
     /// Free-node right-hand side of the stiffness form.
     scratch: Vec<f64>,
     n: usize,
+    /// The transient film's step the film was linearised at (None: the
+    /// quasi-steady start): the elastic squeeze makes `dp/dh` grow like
+    /// `1/dt`, so a Jacobian serves only steps near its own.
+    step: Option<f64>,
 }
+
+/// Steps within this ratio of a Newton coupling Jacobian's own keep it: the
+/// chord iteration contracts while the Jacobian's `1/dt` part is within a
+/// factor of the true one (its error factor is about `1 - dt_J/dt`).
+const JACOBIAN_STEP_RATIO: std::ops::RangeInclusive<f64> = 0.5..=2.0;
 
 /// The stiffness `K = C_FF^-1` of a side's compliance on its free nodes.
 #[derive(Debug)]
@@ -248,7 +273,7 @@ impl NewtonJacobian {
             }
         };
         let nf = j.nrows();
-        Self { lu: j.partial_piv_lu(), matrix: j, shifted: None, stiffness, scratch: vec![0.0; nf], n }
+        Self { lu: j.partial_piv_lu(), matrix: j, shifted: None, stiffness, scratch: vec![0.0; nf], n, step: None }
     }
 
     /// Overwrites `rhs` with the step `(J + mu I)^-1 (1 + mu) rhs`: Newton's
@@ -320,6 +345,30 @@ pub struct FilmSettings {
     pub boundary_pressure: f64,
     /// Cavitation pressure, gauge, Pa.
     pub cavitation_pressure: f64,
+    /// How the film stores oil in time ([`FilmStorage`]).
+    pub storage: FilmStorage,
+}
+
+/// How the skirt's film stores oil in time.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum FilmStorage {
+    /// The legacy quasi-steady squeeze ([`Storage::Squeeze`]): `theta (dh_T/dh)
+    /// dh/dt` where the gap opens, `(dh_T/dh) dh/dt` where it closes, the
+    /// film fraction's own rate `h_T dtheta/dt` left out. A closing,
+    /// ruptured zone expels oil at the full-film rate and so creates oil
+    /// (about 0.4 % of the shipped case's supply; most of a thin or dry
+    /// film's load), which the oil balance of each run measures. The
+    /// right-hand side of the piston's equations is a function of the state
+    /// alone, as the integrator's error control assumes, so it is several
+    /// times cheaper.
+    QuasiSteady,
+    /// The transient JFO film, `d(theta h_T)/dt` with the film fraction
+    /// carried from the integrator's last accepted step (one implicit step of
+    /// the film per integrator step), and the elastic squeeze where asked
+    /// for. Exact in its oil; its right-hand side depends on the step, so the
+    /// integrator takes several times the steps.
+    #[default]
+    Transient,
 }
 
 /// Thermal growth of skirt and liner (MODEL.md Section 3, off in the
@@ -379,6 +428,12 @@ pub struct EngineCase {
     pub compliance: [Option<ComplianceMatrix>; 2],
     /// Deformation coupling.
     pub coupling: Coupling,
+    /// Whether the film feels the rate of the elastic deformation as well as
+    /// the rigid motion's (MODEL.md Section 4). Only the Newton coupling can
+    /// carry it: the squeeze film resists the deformation's rate with a time
+    /// constant `tau = C Z` far above the integrator's step, and the relaxed
+    /// fixed-point iteration on `dh = C p` has the gain `tau / dt > 1`.
+    pub elastic_squeeze: bool,
     /// Thermal growth (None: cold geometry).
     pub thermal: Option<Thermal>,
 }
@@ -535,6 +590,9 @@ pub struct CycleSummary {
     pub imep: f64,
     /// The film grid of each side the run used: axial, circumferential nodes.
     pub film_nodes: [usize; 2],
+    /// Oil and energy balance of each side's film over the cycle (thrust,
+    /// anti-thrust).
+    pub balances: [FilmBalance; 2],
 }
 
 /// Work counters of a run.
@@ -626,6 +684,17 @@ pub enum CycleError {
         /// nothing computed is lost.
         partial_rows: Vec<CycleRow>,
     },
+    /// A friction work came out negative.
+    #[error(
+        "the {part} friction work is {work:.3e} J over the cycle: friction cannot give energy to the piston; \
+         the film or its time steps are not resolved (try a finer film grid or a smaller solver.rtol)"
+    )]
+    NegativeWork {
+        /// Which of the four works.
+        part: &'static str,
+        /// The work, J.
+        work: f64,
+    },
 }
 
 /// State of one skirt side during the run.
@@ -656,6 +725,132 @@ struct SideState {
     stiffness: Option<std::sync::Arc<Stiffness>>,
     /// The Newton coupling's last step (from `residual_prev`), m.
     newton_step: Vec<f64>,
+    /// Film fraction, mean gap and elastic deformation at the integrator's
+    /// last accepted step: where the transient film's oil content and the
+    /// elastic squeeze rate start from.
+    accepted: FilmStart,
+    /// The same at the accepted point before it (where the output rows
+    /// inside the last step start from).
+    before: FilmStart,
+    /// The elastic deformation's rate over the last accepted step, m/s.
+    elastic_rate: Vec<f64>,
+    /// An output row's gap rate: the rigid motion's and the last step's
+    /// elastic rate, m/s.
+    row_rate: Vec<f64>,
+    /// Time of the evaluation `elastic` belongs to, s.
+    elastic_time: f64,
+    /// The gap the elastic squeeze rate is measured from: the rigid gap now
+    /// plus the accepted deformation, m.
+    reference_gap: Vec<f64>,
+    /// The film's figures of the last evaluation.
+    film: FilmSummary,
+    /// The balances of the cycle so far.
+    balance: BalanceSums,
+}
+
+/// The film at an accepted point of the integrator, where a transient film
+/// step starts from: film fraction, mean gap and elastic deformation.
+struct FilmStart {
+    fraction: Vec<f64>,
+    volume: Vec<f64>,
+    elastic: Vec<f64>,
+}
+
+impl FilmStart {
+    fn new(n: usize) -> Self {
+        Self { fraction: vec![1.0; n], volume: vec![0.0; n], elastic: vec![0.0; n] }
+    }
+}
+
+/// Running sums of one side's balances over a cycle, from the film at each
+/// accepted integrator step times the step (the transient film's own time
+/// discretisation, so the oil count closes with it).
+#[derive(Clone, Copy, Debug, Default)]
+struct BalanceSums {
+    oil_in: f64,
+    oil_out: f64,
+    oil_at_start: f64,
+    oil_now: f64,
+    gap_volume: f64,
+    friction_work: f64,
+    squeeze_work: f64,
+    dissipation: f64,
+}
+
+impl BalanceSums {
+    fn restart(&mut self) {
+        *self = Self { oil_at_start: self.oil_now, oil_now: self.oil_now, gap_volume: self.gap_volume, ..Self::default() };
+    }
+
+    fn add(&mut self, film: &FilmSummary, dt: f64) {
+        self.oil_in += film.flows.total_in * dt;
+        self.oil_out += film.flows.total_out * dt;
+        self.friction_work += film.friction_power * dt;
+        self.squeeze_work += film.squeeze_power * dt;
+        self.dissipation += film.dissipation * dt;
+        self.oil_now = film.oil_volume;
+        self.gap_volume = self.gap_volume.max(film.gap_volume);
+    }
+
+    fn balance(&self) -> FilmBalance {
+        let stored = self.oil_now - self.oil_at_start;
+        // Against the oil through the film, or (for a dry or nearly dry
+        // film, whose flows are round-off) a thousandth of what its gap holds.
+        let through = self.oil_in.max(self.oil_out).max(1e-3 * self.gap_volume);
+        let input = self.friction_work + self.squeeze_work;
+        FilmBalance {
+            oil_in: self.oil_in,
+            oil_out: self.oil_out,
+            oil_stored: stored,
+            mass_balance: if through > 0.0 { (self.oil_in - self.oil_out - stored) / through } else { 0.0 },
+            friction_work: self.friction_work,
+            squeeze_work: self.squeeze_work,
+            dissipation: self.dissipation,
+            energy_balance: if self.dissipation > 0.0 { (input - self.dissipation) / self.dissipation } else { 0.0 },
+        }
+    }
+}
+
+/// One side's oil and energy balance over the last cycle (MODEL.md
+/// Section 4): independent computations of the same physics, which must
+/// agree to the discretisation's accuracy.
+///
+/// * Mass: the oil that came in through the film's edges (the starved
+///   inlet's supply included) less what went out, against the change of the
+///   oil the film holds, counted node by node.
+/// * Energy: the friction power of the liner's traction plus the power of
+///   the squeeze (rigid and elastic), against the viscous dissipation by
+///   quadrature of the velocity profile.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FilmBalance {
+    /// Oil in through the edges over the cycle, m^3.
+    pub oil_in: f64,
+    /// Oil out through the edges, m^3.
+    pub oil_out: f64,
+    /// Change of the oil the film holds, m^3.
+    pub oil_stored: f64,
+    /// `(oil_in - oil_out - oil_stored) / max(oil_in, oil_out)` (at least a
+    /// thousandth of the largest oil volume the gap held, for a dry film).
+    pub mass_balance: f64,
+    /// Friction work of the liner's traction, J.
+    pub friction_work: f64,
+    /// Work of the squeeze on the film, J.
+    pub squeeze_work: f64,
+    /// Viscous dissipation, J.
+    pub dissipation: f64,
+    /// `(friction_work + squeeze_work - dissipation) / dissipation`.
+    pub energy_balance: f64,
+}
+
+/// The integrator's last accepted point and what the system gave there.
+#[derive(Clone, Copy, Debug)]
+struct Accepted {
+    t: f64,
+    /// The mechanical states (the works do not enter the right-hand side).
+    y: [f64; 4],
+    dydt: [f64; NSTATE],
+    last: [SideEval; 2],
+    residual: f64,
 }
 
 /// Figures of one evaluation of one side.
@@ -683,7 +878,29 @@ struct SkirtOde<'a> {
     temps: Vec<f64>,
     /// Largest `dh/h` per integrator step (Eq. 5.31).
     max_dh_over_h: f64,
+    /// The last accepted step (None before the first evaluation).
+    accepted: Option<Accepted>,
+    /// Time of the accepted point before it.
+    before: Option<f64>,
+    /// Whether the evaluation is an output row inside the last step.
+    row: bool,
+    /// Time of the latest evaluation, s.
+    last_t: f64,
+    /// Length of a cycle, s.
+    t_cycle: f64,
 }
+
+/// Largest [`SkirtOde::oil_miss`] of an accepted step: the oil count of a
+/// cycle then closes to about this share of the oil through the film.
+const OIL_MISS_TOLERANCE: f64 = 1e-3;
+/// Smallest oil scale of [`SkirtOde::oil_miss`] as a share of the oil the
+/// film's gap can hold (where the sliding nearly stops and little oil goes
+/// through).
+const OIL_MISS_FLOOR: f64 = 1e-2;
+
+/// A step shorter than this share of the cycle is the accepted point itself
+/// (the integrator's start and a cycle's first output row evaluate there).
+const SAME_POINT: f64 = 1e-12;
 
 const NSTATE: usize = 8;
 
@@ -725,6 +942,24 @@ const TABLE_POINTS: usize = 8192;
 impl<'a> SkirtOde<'a> {
     fn new(case: &'a EngineCase, max_dh_over_h: f64) -> Result<Self, DynamicsError> {
         case.inertia.validate()?;
+        let compliant = case.compliance.iter().any(Option::is_some);
+        if case.elastic_squeeze && compliant && case.film.storage != FilmStorage::Transient {
+            return Err(DynamicsError::invalid(
+                "compliance.elastic_squeeze",
+                "true with film.storage = \"quasi-steady\": the elastic deformation's rate is measured over the \
+                 transient film's steps; set film.storage = \"transient\" (with compliance.coupling = \"newton\"), \
+                 or compliance.elastic_squeeze = false",
+            ));
+        }
+        if case.elastic_squeeze && compliant && matches!(case.coupling, Coupling::FixedPoint { .. }) {
+            return Err(DynamicsError::invalid(
+                "compliance.elastic_squeeze",
+                "true with compliance.coupling = \"fixed-point\": the relaxed iteration on dh = C p diverges once \
+                 the film resists the deformation's rate (its gain is the squeeze time constant over the step); \
+                 use compliance.coupling = \"newton\", or compliance.elastic_squeeze = false for the legacy, \
+                 quasi-static deformation",
+            ));
+        }
         let wavy = match (&case.contact, case.texture.waviness) {
             (Some(c), Some((profile, amplitude, wavelength))) if amplitude > 0.0 => {
                 let shape = match profile {
@@ -752,16 +987,8 @@ impl<'a> SkirtOde<'a> {
                     ));
                 }
             }
-            // The film keeps its legacy shear here until the cycle's
-            // conservation work (transient film, friction from the liner's
-            // traction) lands with its re-validated studies.
-            let options = SolverOptions {
-                cavitation: f.cavitation,
-                tolerance: 1e-9,
-                max_iterations: 100,
-                legacy_shear: true,
-                ..Default::default()
-            };
+            let options =
+                SolverOptions { cavitation: f.cavitation, tolerance: 1e-9, max_iterations: 100, ..Default::default() };
             let solver =
                 FilmSolver::new(mesh.grid, options).map_err(|e| DynamicsError::invalid("film", e.to_string()))?;
             let newton = compliance.is_some() && matches!(case.coupling, Coupling::Newton { .. });
@@ -787,6 +1014,14 @@ impl<'a> SkirtOde<'a> {
                 newton: None,
                 stiffness,
                 newton_step: vec![0.0; n],
+                accepted: FilmStart::new(n),
+                before: FilmStart::new(n),
+                elastic_rate: vec![0.0; n],
+                row_rate: vec![0.0; n],
+                elastic_time: f64::NAN,
+                reference_gap: vec![0.0; n],
+                film: FilmSummary::default(),
+                balance: BalanceSums::default(),
             })
         };
         let sides =
@@ -800,12 +1035,91 @@ impl<'a> SkirtOde<'a> {
             last_residual: 0.0,
             temps: vec![0.0; n],
             max_dh_over_h,
+            accepted: None,
+            before: None,
+            row: false,
+            last_t: 0.0,
+            t_cycle: 4.0 * std::f64::consts::PI / case.omega,
         })
+    }
+
+    /// Takes `(t, y)` as the integrator's accepted point: the film's oil
+    /// content and the elastic deformation there become the start of the
+    /// next step, and the step enters the balances. Before the first step
+    /// the film is the steady one at `y` (quasi-steady squeeze).
+    fn accept(&mut self, t: f64, y: &[f64]) -> Result<(), DynamicsError> {
+        let mut dydt = [0.0; NSTATE];
+        let dt = self.accepted.map(|a| t - a.t);
+        if dt.is_some_and(|dt| dt <= SAME_POINT * self.t_cycle) {
+            return Ok(());
+        }
+        self.evaluate(t, y, &mut dydt)?;
+        for side in &mut self.sides {
+            std::mem::swap(&mut side.before, &mut side.accepted);
+            side.solver.oil_state(&mut side.accepted.fraction, &mut side.accepted.volume);
+            side.accepted.elastic.copy_from_slice(&side.elastic);
+            match dt {
+                Some(dt) => {
+                    side.balance.add(&side.film, dt);
+                    for k in 0..side.elastic.len() {
+                        side.elastic_rate[k] = (side.accepted.elastic[k] - side.before.elastic[k]) / dt;
+                    }
+                }
+                None => {
+                    side.balance.oil_now = side.film.oil_volume;
+                    side.balance.gap_volume = side.film.gap_volume;
+                }
+            }
+        }
+        self.before = self.accepted.map(|a| a.t);
+        self.accepted = Some(Accepted {
+            t,
+            y: [y[0], y[1], y[2], y[3]],
+            dydt,
+            last: self.last,
+            residual: self.last_residual,
+        });
+        Ok(())
+    }
+
+    /// Evaluates an output row at `t` inside the last accepted step: the
+    /// film steps from the accepted point before it, with the step's own
+    /// elastic rate (known once the step is accepted, so the row's coupling
+    /// does not carry the `1/dt` stiffness of a step a fraction as long).
+    fn evaluate_row(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), DynamicsError> {
+        self.row = self.before.is_some() && self.case.film.storage == FilmStorage::Transient;
+        let result = self.evaluate(t, y, dydt);
+        self.row = false;
+        result
+    }
+
+    /// Starts a cycle's balances from the current oil content.
+    fn restart_balances(&mut self) {
+        for side in &mut self.sides {
+            side.balance.restart();
+        }
     }
 
     /// Loads and accelerations at `(t, y)`; fills `last` with the side figures.
     fn evaluate(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), DynamicsError> {
         let case = self.case;
+        self.last_t = t;
+        // The accepted point itself: its evaluation is known (the film's
+        // content would otherwise have a zero step to change over).
+        let row = self.row;
+        let transient = case.film.storage == FilmStorage::Transient;
+        let step = match (self.accepted, self.before) {
+            _ if !transient => None,
+            (Some(_), Some(t0)) if row => Some((t - t0).max(SAME_POINT * self.t_cycle)),
+            (Some(a), _) if t - a.t <= SAME_POINT * self.t_cycle && y[..4] == a.y => {
+                dydt.copy_from_slice(&a.dydt);
+                self.last = a.last;
+                self.last_residual = a.residual;
+                return Ok(());
+            }
+            (Some(a), _) => Some((t - a.t).max(SAME_POINT * self.t_cycle)),
+            (None, _) => None,
+        };
         let theta = case.omega * t;
         let ca_deg = (theta.to_degrees()).rem_euclid(720.0);
         let kin = case.crank.state(theta, case.omega).map_err(|e| DynamicsError::invalid("engine", e.to_string()))?;
@@ -872,6 +1186,7 @@ impl<'a> SkirtOde<'a> {
                 _ => 1,
             };
             let coupled = side.compliance.is_some() && !matches!(case.coupling, Coupling::Rigid);
+            let elastic_squeeze = coupled && case.elastic_squeeze;
             let mut converged = !coupled;
             let mut change = 0.0;
             let mut previous_change = f64::INFINITY;
@@ -880,6 +1195,40 @@ impl<'a> SkirtOde<'a> {
             let mut omega = match case.coupling {
                 Coupling::FixedPoint { relaxation, .. } => relaxation,
                 _ => 1.0,
+            };
+            let from = if row { &side.before } else { &side.accepted };
+            for k in 0..side.gap.len() {
+                side.reference_gap[k] = side.gap[k] + from.elastic[k];
+                side.row_rate[k] = side.rate[k] + if elastic_squeeze { side.elastic_rate[k] } else { 0.0 };
+            }
+            // The coupling starts from the last deformation at this time (the
+            // integrator's Newton iterates and Jacobian columns share a
+            // time), else from where the step starts, moved on at the last
+            // step's elastic rate: with the elastic squeeze the deformation
+            // moves at a finite, continuous rate.
+            if coupled && step.is_some() && (t - side.elastic_time).abs() > SAME_POINT * self.t_cycle {
+                let dt = step.unwrap_or(0.0);
+                let rate = if elastic_squeeze { dt } else { 0.0 };
+                for k in 0..side.gap.len() {
+                    side.elastic[k] = from.elastic[k] + rate * side.elastic_rate[k];
+                }
+            }
+            side.elastic_time = t;
+            // The film's oil is carried from the last accepted step (a
+            // transient JFO step, so a closing, ruptured film fills instead
+            // of expelling oil it does not hold); the squeeze rate is the
+            // rigid motion's plus the elastic deformation's over the step
+            // (for an output row inside an accepted step, that step's).
+            // Before the first step: the steady film at the start.
+            let storage = match step {
+                Some(dt) => Storage::Transient {
+                    dt,
+                    rate: NodeField::PerNode(if row { &side.row_rate } else { &side.rate }),
+                    previous_fraction: &from.fraction,
+                    previous_volume: &from.volume,
+                    reference_gap: (elastic_squeeze && !row).then_some(side.reference_gap.as_slice()),
+                },
+                None => Storage::Squeeze(NodeField::PerNode(&side.rate)),
             };
             for iteration in 0..iterations {
                 // Gap with the current deformation.
@@ -890,7 +1239,7 @@ impl<'a> SkirtOde<'a> {
                     gap: &side.total,
                     viscosity: NodeField::PerNode(&side.mu),
                     speed,
-                    storage: Storage::Squeeze(NodeField::PerNode(&side.rate)),
+                    storage,
                     boundary_pressure: case.film.boundary_pressure,
                     cavitation_pressure: case.film.cavitation_pressure,
                     supply: case.film.oil_film,
@@ -905,6 +1254,7 @@ impl<'a> SkirtOde<'a> {
                 self.counters.factorizations += summary.stats.numeric_factorizations;
                 self.counters.coarse_factorizations += summary.stats.coarse_factorizations;
                 self.counters.film_newton_iterations += summary.stats.newton_iterations;
+                side.film = summary;
                 let ev = &mut evals[si];
                 ev.wetted_area = summary.wetted_area;
                 ev.mu_mid = mu_mid;
@@ -1015,18 +1365,24 @@ impl<'a> SkirtOde<'a> {
                         // residual falls by less than NEWTON_SLOW per step,
                         // or when a step had to be shortened.
                         let slow = change > NEWTON_SLOW * previous_change || damping < 1.0;
-                        if side.newton.is_none() || slow {
+                        // Only an oil film's elastic squeeze depends on the
+                        // step (a dry film's Jacobian is the contact's).
+                        let squeezing = elastic_squeeze && side.film.oil_volume > 1e-3 * side.film.gap_volume;
+                        let other_step = squeezing
+                            && side.newton.as_ref().is_some_and(|j| match (j.step, step) {
+                                (Some(a), Some(b)) => !JACOBIAN_STEP_RATIO.contains(&(b / a)),
+                                (a, b) => a.is_some() != b.is_some(),
+                            });
+                        if side.newton.is_none() || slow || other_step {
                             side.solver
                                 .pressure_gap_jacobian(&problem, &mut side.sensitivity)
                                 .map_err(|source| DynamicsError::Film { side: mesh.side.name(), ca_deg, source })?;
                             self.counters.factorizations += 1;
                             self.counters.coupling_jacobians += 1;
-                            side.newton = Some(NewtonJacobian::new(
-                                c,
-                                side.stiffness.as_ref(),
-                                &side.sensitivity,
-                                &side.contact_slope,
-                            ));
+                            let mut jacobian =
+                                NewtonJacobian::new(c, side.stiffness.as_ref(), &side.sensitivity, &side.contact_slope);
+                            jacobian.step = step;
+                            side.newton = Some(jacobian);
                         }
                         let jac = side.newton.as_mut().expect("built above");
                         // Step: J d = G, with J = I - C (dp/dh + dp_c/dh).
@@ -1084,9 +1440,17 @@ impl<'a> SkirtOde<'a> {
             }
             let (fx_h, m_h) = mesh.normal_resultant(&side.shear, case.inertia.pin_depth);
             let (fx_c, m_c) = mesh.normal_resultant(&side.contact, case.inertia.pin_depth);
+            // Friction from the momentum balance: the film's axial force on
+            // the skirt is minus its force on the liner (massless oil,
+            // ambient edges), and the liner is flat, so its traction is its
+            // whole force; the skirt's wall shear alone would miss the
+            // pressure on the skirt's slope and groove flanks
+            // (pfric_reynolds::film_model). Node by node the two differ by
+            // -d(h (p - p_b))/dz, which adds no force and, at a node's
+            // lateral arm, no moment.
             let nx = mesh.grid.nx;
             for k in 0..side.gap.len() {
-                side.shear[k] = side.solver.shear_stress(k % nx, k / nx).1;
+                side.shear[k] = -side.solver.shear_stress(k % nx, k / nx).0;
             }
             let (ff_h, mf_h) = mesh.axial_resultant(&side.shear, case.inertia.pin_offset);
             let mu_b = case.contact.as_ref().map_or(0.0, |c| c.boundary_friction);
@@ -1136,6 +1500,45 @@ impl<'a> SkirtOde<'a> {
 }
 
 impl SkirtOde<'_> {
+    /// The oil the transient film's step leaves uncounted, relative to the
+    /// oil through the film in the step (the larger of the film's edge
+    /// flows, times `dt`), on the worse side.
+    ///
+    /// The step stores oil at its end's squeeze rate, `(dh_T/dh) dh/dt(t_new)
+    /// dt`, where the mean gap changed by `h_T(t_new) - h_T0`; the two differ
+    /// at second order in `dt` (most where the skirt's lateral velocity
+    /// turns, at slap), and the difference over the film's oil is what the
+    /// step adds to the cycle's oil count's imbalance. The elastic part of
+    /// the squeeze is the step's own secant and misses nothing.
+    fn oil_miss(&self, dt: f64) -> f64 {
+        let mut worst = 0.0f64;
+        for side in &self.sides {
+            let g = side.mesh.grid;
+            let theta = side.solver.film_fraction();
+            let (mut miss, mut capacity) = (0.0, 0.0);
+            for j in 0..g.ny {
+                for i in 0..g.nx {
+                    if g.on_edge(i, j) || g.canonical(i, j) != (i, j) {
+                        continue;
+                    }
+                    let k = g.index(i, j);
+                    let f = side.model.local(side.total[k]);
+                    let stored = f.volume_rate_per_gap * (side.rate[k] * dt + side.total[k] - side.reference_gap[k]);
+                    miss += theta[k] * (stored - (f.volume_height - side.accepted.volume[k]));
+                    capacity += f.volume_height;
+                }
+            }
+            // The floor is a share of what the gap can hold, not of the oil
+            // in it: a dry film's round-off must not set the step.
+            let through = dt * side.film.flows.total_in.max(side.film.flows.total_out);
+            let scale = through.max(OIL_MISS_FLOOR * capacity * g.dx() * g.dy());
+            if scale > 0.0 {
+                worst = worst.max((miss * g.dx() * g.dy()).abs() / scale);
+            }
+        }
+        worst
+    }
+
     /// Largest relative change of the film thickness over a step from
     /// `y_old` to `y_new` (the thesis's `dh/h`, Eq. 5.31): the change of the
     /// rigid gap at each node against the film thickness (the mean oil-filled
@@ -1160,9 +1563,16 @@ impl SkirtOde<'_> {
 impl OdeSystem for SkirtOde<'_> {
     type Error = DynamicsError;
 
-    /// The `dh/h` step control of Eq. 5.31 against `max_dh_over_h`.
+    /// The `dh/h` step control of Eq. 5.31 against `max_dh_over_h`, and the
+    /// transient film's oil count against [`OIL_MISS_TOLERANCE`].
     fn step_ratio(&mut self, y_old: &[f64], y_new: &[f64]) -> f64 {
-        self.dh_over_h(y_old, y_new) / self.max_dh_over_h
+        let miss = match self.accepted {
+            Some(a) if self.last_t > a.t && self.case.film.storage == FilmStorage::Transient => {
+                self.oil_miss(self.last_t - a.t)
+            }
+            _ => 0.0,
+        };
+        (self.dh_over_h(y_old, y_new) / self.max_dh_over_h).max(miss / OIL_MISS_TOLERANCE)
     }
 
     fn dim(&self) -> usize {
@@ -1300,9 +1710,11 @@ pub fn run(
     let mut t0 = 0.0;
     let (mut bdf_steps, mut bdf_rejected) = (0, 0);
     for cycle in 1..=options.max_cycles {
-        // Each cycle starts its works at zero.
+        // Each cycle starts its works and balances at zero.
         y0[4..].iter_mut().for_each(|w| *w = 0.0);
         bdf.init(t0, &y0).map_err(|e| wrap(cycle, t0, e.cast()))?;
+        ode.accept(t0, &y0).map_err(|e| wrap(cycle, t0, BdfError::Rhs { t: t0, source: e }))?;
+        ode.restart_balances();
         let t_end = t0 + t_cycle;
         bdf.set_stop_time(Some(t_end));
         let mut rows = Vec::with_capacity(n_out + 1);
@@ -1318,6 +1730,16 @@ pub fn run(
         let mut cycle_snaps = Vec::new();
         let mut k_out = 0usize;
         loop {
+            // The integrator's new point is accepted (the transient film
+            // steps from it next); the rows inside the step it ended are
+            // then written from the point before it.
+            if ode.accepted.is_some_and(|a| bdf.t() > a.t) {
+                let (t_new, y_new) = (bdf.t(), bdf.y().to_vec());
+                keep_rows!(
+                    ode.accept(t_new, &y_new).map_err(|e| wrap(cycle, t_new, BdfError::Rhs { t: t_new, source: e })),
+                    rows
+                );
+            }
             // Output rows up to the current integrator time.
             while k_out <= n_out {
                 let t_out = t0 + k_out as f64 * step.to_radians() / omega;
@@ -1330,7 +1752,7 @@ pub fn run(
                     keep_rows!(bdf.interpolate(t_out, &mut y).map_err(|e| wrap(cycle, t_out, e.cast())), rows);
                 }
                 keep_rows!(
-                    ode.evaluate(t_out, &y, &mut dydt).map_err(|e| wrap(
+                    ode.evaluate_row(t_out, &y, &mut dydt).map_err(|e| wrap(
                         cycle,
                         t_out,
                         BdfError::Rhs { t: t_out, source: e }
@@ -1443,6 +1865,20 @@ pub fn run(
                 summary.min_gap_ca_deg = r.ca_deg;
             }
             summary.peak_contact_pressure = summary.peak_contact_pressure.max(s.peak_contact_pressure);
+        }
+    }
+    summary.balances = [ode.sides[0].balance.balance(), ode.sides[1].balance.balance()];
+    // Friction takes energy out of the piston: a negative friction work is
+    // a defect of the physics or of the numerics, never a result.
+    let works = [
+        ("thrust side, hydrodynamic", sides[0].work_hydro),
+        ("thrust side, contact", sides[0].work_contact),
+        ("anti-thrust side, hydrodynamic", sides[1].work_hydro),
+        ("anti-thrust side, contact", sides[1].work_contact),
+    ];
+    for (part, work) in works {
+        if work < -options.atol_work {
+            return Err(CycleError::NegativeWork { part, work });
         }
     }
     let mut counters = ode.counters;

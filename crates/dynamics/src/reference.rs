@@ -7,7 +7,7 @@
 use pfric_contact::{GreenwoodTripp, Material, Roughness};
 use pfric_reynolds::Cavitation;
 
-use crate::cycle::{ContactSettings, Coupling, EngineCase, FilmSettings, Texture, Viscosity};
+use crate::cycle::{ContactSettings, Coupling, EngineCase, FilmSettings, FilmStorage, Texture, Viscosity};
 use crate::gas::SingleZoneParams;
 use crate::kinematics::{omega_from_rpm, SliderCrank};
 use crate::liner::{LinerTemperature, SkirtOilTemperature};
@@ -56,8 +56,10 @@ pub fn waukesha_like() -> EngineCase {
             oil_film: Some(50e-6),
             boundary_pressure: 0.0,
             cavitation_pressure: 0.0,
+            storage: FilmStorage::QuasiSteady,
         },
         texture: Texture { roughness: 0.2e-6, gamma: 1.0, waviness: None },
+        elastic_squeeze: false,
         viscosity: Viscosity::Oil {
             oil: OilLibrary::builtin().get("SAE-40").expect("reference engine parameters are valid").clone(),
             temperature: SkirtOilTemperature::new(

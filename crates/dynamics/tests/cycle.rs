@@ -94,7 +94,7 @@ fn runs_are_deterministic() {
 // ------------------------------------------------------------ compliant skirt
 
 use pfric_dynamics::compliance::{SkirtGrid, SkirtShell};
-use pfric_dynamics::cycle::{Coupling, CycleError};
+use pfric_dynamics::cycle::{Coupling, CycleError, FilmStorage};
 
 /// The reference engine with the built-in shell compliance (5 mm aluminium
 /// wall) on both sides and the given coupling.
@@ -113,11 +113,25 @@ fn compliant(coupling: Coupling) -> EngineCase {
     c
 }
 
+/// The same with the transient film and the elastic squeeze.
+fn squeezing(coupling: Coupling) -> EngineCase {
+    let mut c = compliant(coupling);
+    c.film.storage = FilmStorage::Transient;
+    c.elastic_squeeze = true;
+    c
+}
+
+/// The transient film with the quasi-static deformation (no elastic squeeze).
+fn quasi_static(coupling: Coupling) -> EngineCase {
+    EngineCase { elastic_squeeze: false, ..squeezing(coupling) }
+}
+
 const NEWTON: Coupling = Coupling::Newton { tolerance: 1e-8, max_iterations: 200 };
 const FIXED_POINT: Coupling = Coupling::FixedPoint { relaxation: 0.5, tolerance: 1e-8, max_iterations: 200 };
 
-/// Both couplings solve the same equations, `dh = C p_total(h0 + dh)` to
-/// 0.01 um at every evaluation, so their cycles agree to what that
+/// Both couplings solve the same equations (the quasi-static deformation,
+/// which is all the fixed-point iteration can carry), `dh = C p_total(h0 +
+/// dh)` to 0.01 um at every evaluation, so their cycles agree to what that
 /// tolerance and the integrator's rtol = 1e-4 allow: friction work within
 /// 0.2 % (measured: 0.11 %) and the eccentricities within 0.2 um all cycle
 /// long (measured: 0.07 um; the compliance moves them by tens of um against
@@ -218,4 +232,44 @@ fn rows_carry_the_dh_over_h_of_their_steps() {
         r.rows.iter().filter(|row| (row.ca_deg - ca).abs() <= 1.0 + 1e-9).map(|row| row.dh_over_h).collect();
     assert!(near.contains(&r.summary.max_dh_over_h), "at {ca} deg: {near:?}");
     assert!(r.rows.iter().filter(|row| row.dh_over_h > 0.0).count() > 600, "most rows see a step");
+}
+
+/// The fixed-point coupling cannot carry the elastic squeeze (its gain is
+/// the squeeze film's time constant over the step, far above one): asked
+/// to, the run stops at once with the key to change, instead of crawling.
+#[test]
+fn fixed_point_with_elastic_squeeze_is_refused() {
+    let case = squeezing(FIXED_POINT);
+    let options = CycleOptions { max_cycles: 1, ..Default::default() };
+    match run(&case, &options, &mut Silent) {
+        Err(e) => {
+            let text = e.to_string();
+            assert!(text.contains("compliance.elastic_squeeze") && text.contains("newton"), "{text}");
+        }
+        Ok(_) => panic!("the fixed-point coupling with the elastic squeeze must be refused"),
+    }
+}
+
+/// The elastic squeeze (MODEL.md Section 4): the film resists the rate of
+/// the skirt's deformation too. Against the quasi-static deformation the
+/// same Newton coupling then gives a different cycle (the squeeze film
+/// delays the deformation), and both balance their films' oil and energy.
+#[test]
+fn elastic_squeeze_changes_the_cycle_and_keeps_the_balances() {
+    let options = CycleOptions { max_cycles: 6, ..Default::default() };
+    let with = run(&squeezing(NEWTON), &options, &mut Silent).unwrap();
+    let without = run(&quasi_static(NEWTON), &options, &mut Silent).unwrap();
+    let (a, b) = (with.summary.friction_work, without.summary.friction_work);
+    eprintln!("friction work with the elastic squeeze {a:.4} J, quasi-static {b:.4} J");
+    let mut moved: f64 = 0.0;
+    for (x, y) in with.rows.iter().zip(&without.rows) {
+        moved = moved.max((x.e_t - y.e_t).abs()).max((x.e_b - y.e_b).abs());
+    }
+    assert!(moved > 0.2e-6, "the elastic squeeze moves the skirt by only {moved:e} m");
+    for r in [&with, &without] {
+        for b in &r.summary.balances {
+            assert!(b.mass_balance.abs() < 2e-3, "{b:?}");
+            assert!(b.energy_balance.abs() < 2e-2, "{b:?}");
+        }
+    }
 }
