@@ -287,6 +287,12 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
     )?;
     writeln!(
         out,
+        "  peak film pressure {:6.2} MPa at {:.0} deg",
+        f("peak_film_pressure_mpa"),
+        f("peak_film_pressure_ca_deg")
+    )?;
+    writeln!(
+        out,
         "  IMEP            {:9.1} kPa   slap energy {:.4} J   max dh/h per step {:.3}",
         f("imep_kpa"),
         f("slap_energy_j"),

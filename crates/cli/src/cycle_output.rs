@@ -57,7 +57,7 @@ const MPA_S_PER_PA_S: f64 = 1e3;
 const SIDE_PREFIXES: [&str; 2] = ["thrust_", "antithrust_"];
 
 /// Per-side columns of the cycle table, in [`side_values`] order.
-const SIDE_COLUMNS: [&str; 11] = [
+const SIDE_COLUMNS: [&str; 12] = [
     "min_gap_um",
     "wetted_area_mm2",
     "hydro_force_n",
@@ -69,6 +69,7 @@ const SIDE_COLUMNS: [&str; 11] = [
     "work_hydro_j",
     "work_contact_j",
     "peak_contact_pressure_mpa",
+    "peak_film_pressure_mpa",
 ];
 
 /// Columns of a snapshot file, in node order.
@@ -79,7 +80,7 @@ const CHART_SIZE: (u32, u32) = (1000, 600);
 /// Size of a field map, pixels.
 const MAP_SIZE: (u32, u32) = (900, 720);
 
-/// Header of the cycle table: `ca_deg,e_t_um,e_b_um`, the eleven per-side
+/// Header of the cycle table: `ca_deg,e_t_um,e_b_um`, the twelve per-side
 /// columns for `thrust_` then `antithrust_`, `balance_residual_n` and
 /// `dh_over_h` (the thesis's Fig. 5.5: the largest relative change of the
 /// film thickness over the integrator steps since the previous row).
@@ -94,7 +95,7 @@ pub fn cycle_csv_header() -> Vec<String> {
 }
 
 /// One side's figures in the units of [`SIDE_COLUMNS`].
-fn side_values(side: &SideRow) -> [f64; 11] {
+fn side_values(side: &SideRow) -> [f64; 12] {
     [
         side.min_gap * UM_PER_M,
         side.wetted_area * MM2_PER_M2,
@@ -107,6 +108,7 @@ fn side_values(side: &SideRow) -> [f64; 11] {
         side.work_hydro,
         side.work_contact,
         side.peak_contact_pressure * MPA_PER_PA,
+        side.peak_film_pressure * MPA_PER_PA,
     ]
 }
 
@@ -158,7 +160,8 @@ fn json_number(v: f64) -> Value {
 /// Keys: `friction_work_j`, `friction_work_hydro_j`, `friction_work_contact_j`,
 /// `friction_work_thrust_j`, `friction_work_antithrust_j`, `fmep_kpa`,
 /// `mean_friction_power_w`, `min_gap_um`, `min_gap_ca_deg`,
-/// `peak_contact_pressure_mpa`, `slap_energy_j`, `max_dh_over_h`,
+/// `peak_contact_pressure_mpa`, `peak_film_pressure_mpa` and its
+/// `peak_film_pressure_ca_deg` (over the output rows), `slap_energy_j`, `max_dh_over_h`,
 /// `max_dh_over_h_ca_deg`,
 /// `cycles_to_periodic`, `periodic`, `last_cycle_change_um`, `imep_kpa`,
 /// `film_axial_nodes`, `film_circumferential_nodes` (the grid run),
@@ -193,6 +196,8 @@ pub fn summary_json(result: &CycleResult, extra: Map<String, Value>) -> Value {
     real("min_gap_um", s.min_gap * UM_PER_M);
     real("min_gap_ca_deg", s.min_gap_ca_deg);
     real("peak_contact_pressure_mpa", s.peak_contact_pressure * MPA_PER_PA);
+    real("peak_film_pressure_mpa", s.peak_film_pressure * MPA_PER_PA);
+    real("peak_film_pressure_ca_deg", s.peak_film_pressure_ca_deg);
     real("slap_energy_j", s.slap_energy);
     real("max_dh_over_h", s.max_dh_over_h);
     real("max_dh_over_h_ca_deg", s.max_dh_over_h_ca_deg);
@@ -920,6 +925,7 @@ mod tests {
             work_hydro: 0.3 * ca / 720.0 + 0.01 * side as f64,
             work_contact: 0.05 * ca / 720.0,
             peak_contact_pressure: 2.0e7 * phi.sin().abs(),
+            peak_film_pressure: 3.0e7 * phi.cos().abs(),
         }
     }
 
@@ -960,6 +966,8 @@ mod tests {
             min_gap: 1.5e-6,
             min_gap_ca_deg: 90.0,
             peak_contact_pressure: 2.0e7,
+            peak_film_pressure: 3.5e7,
+            peak_film_pressure_ca_deg: 378.0,
             slap_energy: 0.02,
             max_dh_over_h: 0.08,
             max_dh_over_h_ca_deg: 372.5,
@@ -1024,13 +1032,13 @@ mod tests {
             thrust_min_gap_um,thrust_wetted_area_mm2,thrust_hydro_force_n,thrust_contact_force_n,\
             thrust_hydro_friction_n,thrust_contact_friction_n,thrust_friction_power_w,thrust_viscosity_mpa_s,\
             thrust_work_hydro_j,thrust_work_contact_j,thrust_peak_contact_pressure_mpa,\
-            antithrust_min_gap_um,antithrust_wetted_area_mm2,antithrust_hydro_force_n,antithrust_contact_force_n,\
+            thrust_peak_film_pressure_mpa,antithrust_min_gap_um,antithrust_wetted_area_mm2,antithrust_hydro_force_n,antithrust_contact_force_n,\
             antithrust_hydro_friction_n,antithrust_contact_friction_n,antithrust_friction_power_w,\
             antithrust_viscosity_mpa_s,antithrust_work_hydro_j,antithrust_work_contact_j,\
-            antithrust_peak_contact_pressure_mpa,balance_residual_n,dh_over_h";
+            antithrust_peak_contact_pressure_mpa,antithrust_peak_film_pressure_mpa,balance_residual_n,dh_over_h";
         assert_eq!(text.lines().next().unwrap(), expected_header);
         let (header, rows) = read_csv(&path);
-        assert_eq!(header.len(), 3 + 2 * 11 + 2);
+        assert_eq!(header.len(), 3 + 2 * 12 + 2);
         assert_eq!(rows.len(), result.rows.len());
         let col = |name: &str| header.iter().position(|h| h == name).unwrap();
         for (row, values) in result.rows.iter().zip(&rows) {
@@ -1055,6 +1063,7 @@ mod tests {
                     side.peak_contact_pressure * 1e-6,
                     max_relative = 1e-12
                 );
+                assert_relative_eq!(v("peak_film_pressure_mpa"), side.peak_film_pressure * 1e-6, max_relative = 1e-12);
             }
             assert_relative_eq!(values[col("balance_residual_n")], row.balance_residual, max_relative = 1e-12);
             assert_relative_eq!(values[col("dh_over_h")], row.dh_over_h, max_relative = 1e-12);
@@ -1093,6 +1102,8 @@ mod tests {
             "min_gap_um",
             "min_gap_ca_deg",
             "peak_contact_pressure_mpa",
+            "peak_film_pressure_mpa",
+            "peak_film_pressure_ca_deg",
             "slap_energy_j",
             "max_dh_over_h",
             "max_dh_over_h_ca_deg",
@@ -1136,6 +1147,8 @@ mod tests {
         assert_relative_eq!(f("min_gap_ca_deg"), 90.0);
         assert_relative_eq!(f("peak_contact_pressure_mpa"), 20.0, max_relative = 1e-12);
         assert_relative_eq!(f("slap_energy_j"), 0.02);
+        assert_relative_eq!(f("peak_film_pressure_mpa"), 35.0, max_relative = 1e-12);
+        assert_relative_eq!(f("peak_film_pressure_ca_deg"), 378.0);
         assert_relative_eq!(f("max_dh_over_h"), 0.08);
         assert_relative_eq!(f("max_dh_over_h_ca_deg"), 372.5);
         assert_relative_eq!(f("thrust_oil_in_mm3"), 2000.0, max_relative = 1e-12);

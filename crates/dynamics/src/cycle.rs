@@ -504,6 +504,8 @@ pub struct SideRow {
     pub work_contact: f64,
     /// Largest contact pressure, Pa.
     pub peak_contact_pressure: f64,
+    /// Largest film pressure (gauge), Pa.
+    pub peak_film_pressure: f64,
 }
 
 /// The state at an output crank angle.
@@ -574,6 +576,10 @@ pub struct CycleSummary {
     pub min_gap_ca_deg: f64,
     /// Largest contact pressure, Pa.
     pub peak_contact_pressure: f64,
+    /// Largest film pressure (gauge) at an output row, Pa.
+    pub peak_film_pressure: f64,
+    /// Crank angle of that row, degrees.
+    pub peak_film_pressure_ca_deg: f64,
     /// Lateral kinetic energy lost over the cycle (sum of its decreases), J.
     pub slap_energy: f64,
     /// Largest relative change of the gap over one integrator step.
@@ -865,6 +871,8 @@ struct SideEval {
     min_gap: f64,
     wetted_area: f64,
     peak_contact: f64,
+    /// Largest gauge film pressure, Pa.
+    peak_film: f64,
     mu_mid: f64,
 }
 
@@ -1472,6 +1480,7 @@ impl<'a> SkirtOde<'a> {
             ev.ff_contact = ff_c;
             ev.m_friction = mf_h + mf_c;
             ev.min_gap = side.total.iter().fold(f64::INFINITY, |m, h| m.min(*h));
+            ev.peak_film = (side.film.p_max - case.film.boundary_pressure).max(0.0);
         }
         let loads = PistonLoads {
             gas_force: gas,
@@ -1624,6 +1633,7 @@ fn side_rows(ode: &SkirtOde<'_>, y: &[f64], speed: f64) -> [SideRow; 2] {
             work_hydro: y[4 + 2 * si],
             work_contact: y[5 + 2 * si],
             peak_contact_pressure: ev.peak_contact,
+            peak_film_pressure: ev.peak_film,
         };
     }
     rows
@@ -1865,6 +1875,10 @@ pub fn run(
                 summary.min_gap_ca_deg = r.ca_deg;
             }
             summary.peak_contact_pressure = summary.peak_contact_pressure.max(s.peak_contact_pressure);
+            if s.peak_film_pressure > summary.peak_film_pressure {
+                summary.peak_film_pressure = s.peak_film_pressure;
+                summary.peak_film_pressure_ca_deg = r.ca_deg;
+            }
         }
     }
     summary.balances = [ode.sides[0].balance.balance(), ode.sides[1].balance.balance()];
