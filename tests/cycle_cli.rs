@@ -69,21 +69,30 @@ fn shipped_case_runs_and_writes_its_outputs() {
     let mut lines = text.lines();
     let header = lines.next().unwrap();
     assert!(header.starts_with("ca_deg,e_t_um,e_b_um,thrust_min_gap_um"), "{header}");
-    // The friction power is the liner's traction times the sliding speed:
-    // never negative, on either side, at any crank angle (by the skirt's
-    // wall shear alone it went to -19.5 W at 380 deg).
-    let columns: Vec<&str> = header.split(',').collect();
-    let power: Vec<usize> = ["thrust_friction_power_w", "antithrust_friction_power_w"]
-        .iter()
-        .map(|c| columns.iter().position(|h| h == c).unwrap_or_else(|| panic!("no {c}")))
-        .collect();
-    let rows: Vec<&str> = lines.collect();
+    // The friction power is the liner's traction times the sliding speed.
+    // By the skirt's wall shear alone it went to -19.5 W over 373-386 deg,
+    // mid-way into the expansion stroke. Now it is negative only within a
+    // few degrees of a dead centre and by at most 1e-3 of the cycle's
+    // largest: there the sliding is slow and the slap's squeeze drags the
+    // liner along, so the liner takes a little work from the film while the
+    // dissipation the squeeze pays for stays positive (tests/
+    // film_conservation.rs, squeezed_incline_pushes_the_liner; measured on
+    // this grid: 361-365 deg, at most -0.13 W against a 427 W peak), and at
+    // the dead centres themselves the speed is zero up to round-off.
+    let rows: Vec<Vec<f64>> =
+        lines.map(|row| row.split(',').map(|c| c.parse::<f64>().unwrap()).collect()).collect();
     assert_eq!(rows.len(), 721);
+    let largest = rows.iter().flat_map(|r| power.iter().map(|&c| r[c].abs())).fold(0.0, f64::max);
+    assert!(largest > 100.0, "largest friction power {largest} W");
     for row in &rows {
-        let cells: Vec<&str> = row.split(',').collect();
+        let from_dead_centre = (row[0] / 180.0 - (row[0] / 180.0).round()).abs() * 180.0;
         for &c in &power {
-            let p: f64 = cells[c].parse().unwrap();
-            assert!(p >= 0.0, "negative friction power {p} W at {} deg", cells[0]);
+            let p = row[c];
+            assert!(
+                p >= -1e-9 * largest || (from_dead_centre <= 10.0 && p >= -1e-3 * largest),
+                "negative friction power {p} W at {} deg",
+                row[0]
+            );
         }
     }
     let s: serde_json::Value =

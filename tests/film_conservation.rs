@@ -223,3 +223,38 @@ fn starved_inlet_layer_carries_no_shear() {
     }
     assert!(errors[1] < 5e-3 && errors[1] < 0.7 * errors[0], "{errors:?}");
 }
+
+/// The squeeze pushes the liner along: on a squeezed incline the squeezed
+/// oil's Poiseuille flow drags the flat liner, whose traction `-int h/2
+/// dp/dx dx` is, by parts with ambient edges, `(dh/dx) W / 2` for a linear
+/// gap whatever the pressure (h 20 -> 10 um over 40 mm: -1.25e-4 W), plus the
+/// Couette drag. So a
+/// slowly sliding liner can take work from the film, `-F_liner U < 0`,
+/// while the viscous dissipation, which the squeeze pays for, stays positive
+/// and balanced: a negative friction power near a dead centre, where the
+/// skirt's squeeze is strong and the sliding slow, is physics, not an error
+/// (the cycle's is 1e-4 of its peak power, docs/grid-study.md). 401 nodes;
+/// the forces are second order (0.1 % at this grid).
+#[test]
+fn squeezed_incline_pushes_the_liner() {
+    let case = |speed: f64| {
+        incline_case(401, "none", None)
+            .replace("speed_m_s = 10.0", &format!("speed_m_s = {speed}\nsqueeze_m_s = -0.01"))
+    };
+    for speed in [0.0, 0.01, -0.01] {
+        let run = film(&case(speed), None);
+        let (load, liner) = (run.f("load_n"), run.f("friction_moving_n"));
+        let slope = (10e-6 - 20e-6) / 0.04;
+        // The Couette part, -mu U W int dx/h = -mu U W L ln(h_in/h_out) /
+        // (h_in - h_out): 1.7e-2 N at 1 cm/s, 1e-3 of the squeeze's.
+        let couette = -MU * speed * WIDTH * 0.04 * 2f64.ln() / 10e-6;
+        let expected = couette + 0.5 * slope * load;
+        assert!(rel(liner, expected) < 1e-3, "U {speed}: liner {liner} vs {expected}");
+        let (power, dissipation) = (run.f("friction_power_w"), run.f("dissipation_w"));
+        assert!((power - (-liner * speed)).abs() <= 1e-12 * liner.abs(), "{power}");
+        assert!(dissipation > 0.0 && run.f("energy_balance").abs() < 1e-3, "{dissipation} {}", run.f("energy_balance"));
+        if speed < 0.0 {
+            assert!(power < 0.0, "sliding against the squeeze's drag: {power} W");
+        }
+    }
+}

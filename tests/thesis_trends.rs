@@ -4,13 +4,25 @@
 //! a 10 x 5 grid was tried and rejected because the compliant skirt's Newton
 //! coupling fails on most of its runs). Each test asserts the direction of
 //! the thesis's trend where pfric reproduces it, and what pfric does, with
-//! the reason, where it does not (docs/validation.md discusses each).
+//! the reason, where it does not (docs/validation.md discusses each). The
+//! numbers quoted are the full sweeps' (docs/validation/tables.md), on the
+//! physics with conservation (liner traction, transient film, elastic
+//! squeeze).
 //!
-//! Margins: the shipped film grid is 0.6 % (1.6 % with contact) from a grid
-//! twice as fine in friction work (docs/grid-study.md), so a difference of
-//! friction work is asserted only when it is larger than 5 % of the smaller
-//! value unless stated otherwise; contact work, which is a small difference of
-//! large asperity pressures, is asserted by factors (2x), not percent.
+//! Cost: a run of the shipped case takes 45-90 s on one core since the film
+//! is transient and feels the elastic squeeze, so the default test run
+//! (what CI runs) keeps the four studies that carry the model's main
+//! statements (viscosity, oil film, waviness, the viscosity model: 11
+//! runs, about 6 minutes on two cores); the other five (13 runs) are
+//! `#[ignore]`d and run with `cargo test --release -p pfric-cli --test thesis_trends --
+//! --ignored` (about 8 minutes), and every one of their points is in the
+//! full sweeps that docs/validation.md is made from.
+//!
+//! Margins: the shipped film grid is 0.75 % from a grid 1.5 times as fine in
+//! friction work (docs/grid-study.md), so a difference of friction work is
+//! asserted only when it is larger than 5 % of the smaller value unless
+//! stated otherwise; contact work, which is a small difference of large
+//! asperity pressures, is asserted by factors (2x), not percent.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -62,21 +74,25 @@ fn above(a: f64, b: f64, margin: f64, what: &str) {
     assert!(a > b * (1.0 + margin), "{what}: {a} is not above {b} by {:.0} %", margin * 100.0);
 }
 
-/// Section 4.2: thicker oil raises the minimum gap near 360 deg and lowers
-/// the wetted area there; in pfric's default engine friction is hydrodynamic
-/// (contact is < 1 % of it), so the thesis's hydrodynamic-dominated branch
-/// applies: thinner oil lowers friction.
+/// Section 4.2: thicker oil raises the minimum gap near 360 deg; in pfric's
+/// default engine friction is hydrodynamic (no grade touches the liner once
+/// the film keeps its oil and resists the skirt's deformation rate), so the
+/// thesis's hydrodynamic-dominated branch applies: thinner oil lowers
+/// friction. The thesis's fall of the wetted area with viscosity near TDC is
+/// not pfric's: there the transient film wets the whole skirt with every
+/// grade (the oil it carries through the stroke's reversal); over the whole
+/// cycle the wetted area rises with viscosity.
 #[test]
 fn viscosity_4_2() {
     let (dir, rows) = sweep("4-2-viscosity", true);
     let (thin, thick) = (run(&rows, "oil.grade", "SAE-20"), run(&rows, "oil.grade", "SAE-50"));
-    // Hydrodynamic-dominated: contact is small beside the total...
-    assert!(f(thin, CONTACT) < 0.02 * f(thin, W), "SAE-20 contact {} of {}", f(thin, CONTACT), f(thin, W));
-    // ... so the thicker oil costs more (SAE-50 has 2.5x the viscosity; 20 % margin).
+    // Hydrodynamic: contact is nothing beside the total (below 1e-6 J of 9.5 J).
+    assert!(f(thin, CONTACT) < 1e-3 * f(thin, W), "SAE-20 contact {} of {}", f(thin, CONTACT), f(thin, W));
+    // ... so the thicker oil costs more (SAE-50 has 2.5x the viscosity: 9.47
+    // -> 20.66 J; 20 % margin).
     above(f(thick, W), f(thin, W), 0.20, "friction work SAE-50 vs SAE-20");
-    // SAE-20 is the one that touches: more contact than SAE-50 (which has none).
-    assert!(f(thin, CONTACT) > 2.0 * f(thick, CONTACT) && f(thin, CONTACT) > 0.0);
-    // Figs. 4.4-4.6 near firing TDC (340-400 deg), thrust side, from the kept cycle.csv.
+    // Figs. 4.4-4.6 near firing TDC (340-400 deg), thrust side, and the whole
+    // cycle, from the kept cycle.csv.
     let window = |r: &Row| {
         let path = dir.path().join("4-2-viscosity/runs").join(&r["run_id"]).join("cycle.csv");
         let mut reader = csv::Reader::from_path(&path).unwrap();
@@ -85,6 +101,7 @@ fn viscosity_4_2() {
         let (ca, gap, area) = (col("ca_deg"), col("thrust_min_gap_um"), col("thrust_wetted_area_mm2"));
         let mut min_gap = f64::INFINITY;
         let (mut area_sum, mut n) = (0.0, 0.0);
+        let (mut cycle_area, mut rows) = (0.0, 0.0);
         for rec in reader.records() {
             let rec = rec.unwrap();
             let v = |i: usize| rec[i].parse::<f64>().unwrap();
@@ -93,14 +110,18 @@ fn viscosity_4_2() {
                 area_sum += v(area);
                 n += 1.0;
             }
+            cycle_area += v(area);
+            rows += 1.0;
         }
-        (min_gap, area_sum / n)
+        (min_gap, area_sum / n, cycle_area / rows)
     };
-    let ((gap20, area20), (gap50, area50)) = (window(thin), window(thick));
-    // The gap rises by 8 um (11.8 -> 19.8) on the shipped grid: assert 3 um (far above grid error).
+    let ((gap20, tdc20, cycle20), (gap50, tdc50, cycle50)) = (window(thin), window(thick));
+    // The gap rises by 8 um (11.4 -> 19.6) on the shipped grid: assert 3 um (far above grid error).
     assert!(gap50 > gap20 + 3.0, "min gap near TDC: SAE-50 {gap50} um vs SAE-20 {gap20} um");
-    // Wetted area near TDC falls by 6 %: assert 2 %.
-    assert!(area50 < 0.98 * area20, "wetted area near TDC: SAE-50 {area50} vs SAE-20 {area20} mm^2");
+    // Near TDC the whole skirt is wetted with both (7161 and 7163 mm^2): within 1 %.
+    assert!((tdc50 - tdc20).abs() < 0.01 * tdc20, "wetted area near TDC: SAE-50 {tdc50} vs SAE-20 {tdc20} mm^2");
+    // Over the cycle the thicker oil wets more (6384 -> 7144 mm^2, +12 %): assert 5 %.
+    above(cycle50, cycle20, 0.05, "mean wetted area over the cycle, SAE-50 vs SAE-20");
 }
 
 /// Section 4.3: friction falls as the oil film grows until contact vanishes,
@@ -130,6 +151,7 @@ fn oil_film_4_3() {
 /// friction is hydrodynamic and a larger clearance thickens the film; the
 /// slap, and the contact it causes, do grow past 50 um as the thesis says.
 #[test]
+#[ignore = "3 runs at 20 um oil film, about 4 minutes; run with --ignored"]
 fn clearance_4_4() {
     let (_d, rows) = sweep("4-4-clearance", false);
     let c = |v: &str| run(&rows, "skirt.clearance_um", v);
@@ -161,10 +183,11 @@ fn clearance_4_4() {
 /// flatter profile costs friction; its contact even grows slightly (the flat
 /// x^8 skirt's ends come closer to the liner at slap, min gap at 360 deg).
 #[test]
+#[ignore = "2 runs of the shipped case, about 2 minutes; run with --ignored"]
 fn profile_4_5() {
     let (_d, rows) = sweep("4-5-profile", false);
     let (sharp, flat) = (run(&rows, "skirt.profile_exponent", "2"), run(&rows, "skirt.profile_exponent", "8"));
-    // Hydrodynamic friction rises with the flatter profile (14.65 -> 16.03 J on the shipped grid): 5 %.
+    // Hydrodynamic friction rises with the flatter profile (15.36 -> 18.97 J on the shipped grid): 5 %.
     above(f(flat, HYDRO), f(sharp, HYDRO), 0.05, "hydrodynamic work x^8 vs x^2");
     // So does the total: pfric's disagreement with Fig. 4.21, asserted.
     above(f(flat, W), f(sharp, W), 0.05, "friction work x^8 vs x^2");
@@ -176,6 +199,7 @@ fn profile_4_5() {
 /// contact, as in the thesis; the net rises slightly in pfric because contact
 /// is already small (0.07 J of 13 J) and the rounder skirt wets more area.
 #[test]
+#[ignore = "2 runs at 100 um oil film, about 2 minutes; run with --ignored"]
 fn ovality_4_6() {
     let (_d, rows) = sweep("4-6-ovality", false);
     let (full, half) = (run(&rows, "label", "ovality=100%"), run(&rows, "label", "ovality=50%"));
@@ -197,6 +221,7 @@ fn ovality_4_6() {
 /// thesis. 82 % is the smallest size the shipped grid converges at (76 %
 /// fails in the Newton coupling).
 #[test]
+#[ignore = "2 runs, one pressed on the liner, about 3 minutes; run with --ignored"]
 fn skirt_size_4_7() {
     let (_d, rows) = sweep("4-7-skirt-size", false);
     let (full, small) = (run(&rows, "skirt.size_percent", "100"), run(&rows, "skirt.size_percent", "82"));
@@ -257,15 +282,19 @@ fn viscosity_model_b() {
     let (_d, rows) = sweep("b-viscosity-model", false);
     let vogel = run(&rows, "oil.grade", "SAE-40");
     let constant = run(&rows, "oil.grade", "constant");
-    // 14.65 J against 8.58 J on the shipped grid (+71 %): assert +20 %, far above the grid error.
+    // 15.36 J against 9.31 J on the shipped grid (+65 %): assert +20 %, far above the grid error.
     above(f(vogel, W), f(constant, W), 0.20, "friction work Vogel vs constant viscosity");
 }
 
 /// Ch. 5, Fig. 5.5 (x^8 profile, 70 um oil film): dh/h per step stays small.
-/// pfric enforces it (solver.max_dh_over_h): the per-cycle maximum respects
-/// the limit, and halving the limit to the thesis's 5 % changes the friction
-/// work by less than 0.5 % (the default 10 % is accurate enough).
+/// pfric bounds it (solver.max_dh_over_h), but with the transient film the
+/// integrator's own step control (the film's oil count per step) keeps it
+/// below 3 % all cycle (0.026 with the default 0.1 limit, 0.030 with 0.05),
+/// so the limit no longer binds: the per-cycle maximum respects both limits
+/// and the friction work is the same to 0.5 % (measured: identical to five
+/// figures).
 #[test]
+#[ignore = "2 runs of the x^8 case, about 3 minutes; run with --ignored"]
 fn dh_over_h_5_5() {
     let (_d, rows) = sweep("5-5-dh-over-h", false);
     let default = run(&rows, "solver.max_dh_over_h", "0.1");

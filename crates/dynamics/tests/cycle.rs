@@ -266,10 +266,21 @@ fn elastic_squeeze_changes_the_cycle_and_keeps_the_balances() {
         moved = moved.max((x.e_t - y.e_t).abs()).max((x.e_b - y.e_b).abs());
     }
     assert!(moved > 0.2e-6, "the elastic squeeze moves the skirt by only {moved:e} m");
+    // With the elastic squeeze each side's oil count closes to 1e-3 of the
+    // oil through it; without it the deformation changes the gap the film
+    // does not store, and the count misses by several times that (measured
+    // on this 14 x 7 grid: 5e-3 on the thrust side). Energy: the liner's
+    // friction work plus the squeeze work against the dissipation by
+    // quadrature, to the coarse grid's discretisation error (measured
+    // -1.9e-2 at most; 6e-3 on the shipped 20 x 10 grid).
+    let worst = |r: &CycleResult| r.summary.balances.iter().fold(0.0f64, |m, b| m.max(b.mass_balance.abs()));
+    for b in &with.summary.balances {
+        assert!(b.mass_balance.abs() < 1e-3, "{b:?}");
+    }
+    assert!(worst(&without) > 2.0 * worst(&with), "{:?} vs {:?}", without.summary.balances, with.summary.balances);
     for r in [&with, &without] {
         for b in &r.summary.balances {
-            assert!(b.mass_balance.abs() < 2e-3, "{b:?}");
-            assert!(b.energy_balance.abs() < 2e-2, "{b:?}");
+            assert!(b.energy_balance.abs() < 3e-2, "{b:?}");
         }
     }
 }
