@@ -79,6 +79,11 @@ fn shipped_case_runs_and_writes_its_outputs() {
     // film_conservation.rs, squeezed_incline_pushes_the_liner; measured on
     // this grid: 361-365 deg, at most -0.13 W against a 427 W peak), and at
     // the dead centres themselves the speed is zero up to round-off.
+    let columns: Vec<&str> = header.split(',').collect();
+    let power: Vec<usize> = ["thrust_friction_power_w", "antithrust_friction_power_w"]
+        .iter()
+        .map(|c| columns.iter().position(|h| h == c).unwrap_or_else(|| panic!("no {c}")))
+        .collect();
     let rows: Vec<Vec<f64>> =
         lines.map(|row| row.split(',').map(|c| c.parse::<f64>().unwrap()).collect()).collect();
     assert_eq!(rows.len(), 721);

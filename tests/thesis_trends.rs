@@ -195,23 +195,19 @@ fn profile_4_5() {
     assert!(f(flat, CONTACT) < 0.01 * f(flat, W) && f(sharp, CONTACT) < 0.01 * f(sharp, W));
 }
 
-/// Section 4.6 (100 um oil film, 20 um waviness): less ovality lowers
-/// contact, as in the thesis; the net rises slightly in pfric because contact
-/// is already small (0.07 J of 13 J) and the rounder skirt wets more area.
+/// Section 4.6 (100 um oil film, 20 um waviness): the thesis's less ovality
+/// lowers contact and the net. pfric's skirt does not touch at any ovality
+/// (4e-9 J at 100 %, none at 50 %), and the rounder skirt wets more area, so
+/// its hydrodynamic friction, and the net, rise: pfric's disagreement.
 #[test]
 #[ignore = "2 runs at 100 um oil film, about 2 minutes; run with --ignored"]
 fn ovality_4_6() {
     let (_d, rows) = sweep("4-6-ovality", false);
     let (full, half) = (run(&rows, "label", "ovality=100%"), run(&rows, "label", "ovality=50%"));
-    // Contact: 0.071 -> 0.008 J on the shipped grid; assert a factor of 2.
-    assert!(
-        f(full, CONTACT) > 2.0 * f(half, CONTACT),
-        "contact 100 % {} vs 50 % {}",
-        f(full, CONTACT),
-        f(half, CONTACT)
-    );
-    // Hydrodynamic work rises (13.00 -> 13.47 J, +3.6 %): assert +1 %, which the
-    // grid error (0.6 %) cannot produce, and a net rise, pfric's disagreement.
+    // No contact to remove: below 1e-6 J in both (of 19 J).
+    assert!(f(full, CONTACT) < 1e-6 && f(half, CONTACT) < 1e-6, "contact {} and {}", f(full, CONTACT), f(half, CONTACT));
+    // Hydrodynamic work rises (18.71 -> 19.23 J, +2.8 %): assert +1 %, which the
+    // grid error (0.75 %) cannot produce, and so does the net.
     above(f(half, HYDRO), f(full, HYDRO), 0.01, "hydrodynamic work 50 % vs 100 % ovality");
     above(f(half, W), f(full, W), 0.01, "friction work 50 % vs 100 % ovality");
 }
