@@ -12,7 +12,7 @@
 //! Cost: a run of the shipped case takes 45-90 s on one core since the film
 //! is transient and feels the elastic squeeze, so the default test run
 //! (what CI runs) keeps the four studies that carry the model's main
-//! statements (viscosity, oil film, waviness, the viscosity model: 11
+//! statements (viscosity, oil film, waviness, the viscosity model: 10
 //! runs, about 6 minutes on two cores); the other five (13 runs) are
 //! `#[ignore]`d and run with `cargo test --release -p pfric-cli --test thesis_trends --
 //! --ignored` (about 8 minutes), and every one of their points is in the
@@ -125,23 +125,18 @@ fn viscosity_4_2() {
 }
 
 /// Section 4.3: friction falls as the oil film grows until contact vanishes,
-/// then rises (more hydrodynamic drag). pfric: contact vanishes by 20 um
-/// (the thesis: about 80 um), and the rise after it is pfric's too.
+/// then rises (more hydrodynamic drag). The CI grid holds the two points past
+/// the contact (the thin end is the full sweep's, docs/validation.md): from
+/// 20 to 50 um more film wets more area and drags more (13.21 -> 15.36 J),
+/// and the contact left at 20 um is 1 % of the total.
 #[test]
 fn oil_film_4_3() {
     let (_d, rows) = sweep("4-3-oil-film", false);
-    let (dry, thin, base) =
-        (run(&rows, "oil.film_um", "0"), run(&rows, "oil.film_um", "20"), run(&rows, "oil.film_um", "50"));
-    // The dry liner is contact-dominated (11.8 J of 20.4 J on the shipped grid).
-    assert!(f(dry, CONTACT) > 0.3 * f(dry, W));
-    above(f(dry, W), f(thin, W), 0.20, "friction work dry vs 20 um film");
-    assert!(
-        f(thin, CONTACT) < 0.01 * f(dry, CONTACT),
-        "contact at 20 um {} vs dry {}",
-        f(thin, CONTACT),
-        f(dry, CONTACT)
-    );
-    // Past the contact: more film, more wetted area, more drag (12.5 -> 14.6 J; 5 % margin).
+    let (thin, base) = (run(&rows, "oil.film_um", "20"), run(&rows, "oil.film_um", "50"));
+    // Contact at 20 um: 0.15 J of 13.2 J on the shipped grid; below 3 %.
+    assert!(f(thin, CONTACT) < 0.03 * f(thin, W), "contact at 20 um {} of {}", f(thin, CONTACT), f(thin, W));
+    assert!(f(base, CONTACT) < 1e-6, "contact at 50 um {}", f(base, CONTACT));
+    // Past the contact: more film, more drag (+16 %; 5 % margin).
     above(f(base, W), f(thin, W), 0.05, "friction work 50 um vs 20 um film");
     above(f(base, HYDRO), f(thin, HYDRO), 0.05, "hydrodynamic work 50 um vs 20 um film");
 }
