@@ -228,11 +228,12 @@ fn skirt_size_4_7() {
 }
 
 /// Section 4.8 (20 um clearance, 50 um oil film): the thesis's friction
-/// rises fast above about 5 um waviness. pfric's contact does (none at 5 um,
-/// 0.16 J at 10 um, 2.3 J at 20 um), but its total falls: the homogenised
-/// waviness deepens the mean film between the crests, which lowers the
-/// hydrodynamic shear more than the crests' contact adds. Roughness at 1/10
-/// of the waviness is negligible, as in the thesis.
+/// rises fast above about 5 um waviness; so does pfric's, now that its
+/// friction is the liner's traction (the groove flanks' pressure included):
+/// 25.27 J at 0.1 um, 27.69 J at 10 um, 38.82 J at 20 um. Before, by the
+/// skirt's wall shear alone, the total fell with the waviness. The wavy crests
+/// touch only at 20 um (1.86 J). Roughness at 1/10 of the waviness is
+/// negligible, as in the thesis.
 #[test]
 fn waviness_roughness_4_8() {
     let (_d, rows) = sweep("4-8-waviness", false);
@@ -241,23 +242,14 @@ fn waviness_roughness_4_8() {
     let smooth = run(&rows, "label", "skirt.waviness_um=0.1");
     let wavy = run(&rows, "label", "skirt.waviness_um=20");
     let rough = run(&rows, "label", "skirt.roughness_um=1");
-    // Contact rises sharply with the waviness (x14 from 10 to 20 um on the shipped grid): 5x.
-    assert!(
-        f(wavy, CONTACT) > 5.0 * f(base, CONTACT),
-        "contact 20 um {} vs 10 um {}",
-        f(wavy, CONTACT),
-        f(base, CONTACT)
-    );
-    assert!(
-        f(smooth, CONTACT) < 0.01 * f(base, CONTACT),
-        "contact 0.1 um {} vs 10 um {}",
-        f(smooth, CONTACT),
-        f(base, CONTACT)
-    );
-    // pfric's disagreement, asserted: the total falls (24.5 -> 22.6 -> 19.3 J; 3 % and 10 % margins).
-    above(f(smooth, W), f(base, W), 0.03, "friction work 0.1 vs 10 um waviness");
-    above(f(base, W), f(wavy, W), 0.10, "friction work 10 vs 20 um waviness");
-    // Roughness 0.2 -> 1 um at 10 um waviness: 0.2 % on the shipped grid; within 2 % (negligible).
+    // The total rises with the waviness: +9.6 % from 0.1 to 10 um (assert
+    // 5 %), +40 % from 10 to 20 um (assert 20 %).
+    above(f(base, W), f(smooth, W), 0.05, "friction work 10 vs 0.1 um waviness");
+    above(f(wavy, W), f(base, W), 0.20, "friction work 20 vs 10 um waviness");
+    // The crests touch at 20 um (1.86 J of 38.8 J; assert 2 %), not at 10 or 0.1 um.
+    assert!(f(wavy, CONTACT) > 0.02 * f(wavy, W), "contact 20 um {} of {}", f(wavy, CONTACT), f(wavy, W));
+    assert!(f(base, CONTACT) < 1e-6 && f(smooth, CONTACT) < 1e-6, "contact {} {}", f(base, CONTACT), f(smooth, CONTACT));
+    // Roughness 0.2 -> 1 um at 10 um waviness: 0.06 % on the shipped grid; within 2 % (negligible).
     let change = (f(rough, W) - f(base, W)).abs() / f(base, W);
     assert!(change < 0.02, "roughness 1 um changes friction work by {:.1} %", change * 100.0);
 }
