@@ -209,14 +209,15 @@ fn ovality_4_6() {
 
 /// Section 4.7 (100 um oil film, 20 um waviness): a smaller skirt raises
 /// contact friction sharply and lowers the hydrodynamic part, as in the
-/// thesis. 82 % is the smallest size the shipped grid converges at (76 %
-/// fails in the Newton coupling).
+/// thesis (full sweep: contact 0, 0, 3.7, 29.7, 57.1 J and hydrodynamic
+/// 18.7, 17.3, 16.7, 15.8, 14.1 J at 100, 94, 88, 82, 76 %; all five converge
+/// on the shipped grid now).
 #[test]
 #[ignore = "2 runs, one pressed on the liner, about 3 minutes; run with --ignored"]
 fn skirt_size_4_7() {
     let (_d, rows) = sweep("4-7-skirt-size", false);
     let (full, small) = (run(&rows, "skirt.size_percent", "100"), run(&rows, "skirt.size_percent", "82"));
-    // Contact: 0.07 -> 40.8 J on the shipped grid; assert a factor of 10.
+    // Contact: none -> 29.7 J on the shipped grid; assert a factor of 10.
     assert!(
         f(small, CONTACT) > 10.0 * f(full, CONTACT),
         "contact 82 % {} vs 100 % {}",
