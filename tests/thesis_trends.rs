@@ -141,35 +141,27 @@ fn oil_film_4_3() {
     above(f(base, HYDRO), f(thin, HYDRO), 0.05, "hydrodynamic work 50 um vs 20 um film");
 }
 
-/// Section 4.4: the thesis's friction falls slightly from 0 to 50 um, then
-/// rises (slap). pfric's total falls all the way to 150 um, because its
-/// friction is hydrodynamic and a larger clearance thickens the film; the
-/// slap, and the contact it causes, do grow past 50 um as the thesis says.
+/// Section 4.4 (20 um oil film): the thesis's friction falls slightly from
+/// 0 to 50 um, then rises (slap); 50 um is the optimum. pfric's has the same
+/// optimum: it falls steeply to 50 um (a tighter skirt shears a thinner
+/// film: 53.7, 24.3, 13.2 J at 0, 20, 50 um) and rises past it as the loose
+/// piston slaps onto the liner (slap energy 0.006, 0.68, 6.6 J at 20, 50,
+/// 100 um; contact 0, 0.15, 21.1 J).
 #[test]
-#[ignore = "3 runs at 20 um oil film, about 4 minutes; run with --ignored"]
+#[ignore = "3 runs at 20 um oil film, one slapping across the bore, about 10 minutes; run with --ignored"]
 fn clearance_4_4() {
     let (_d, rows) = sweep("4-4-clearance", false);
     let c = |v: &str| run(&rows, "skirt.clearance_um", v);
     let (tight, base, loose) = (c("20"), c("50"), c("150"));
-    // pfric's disagreement, asserted: monotone fall (22.8 -> 12.5 -> 9.4 J; 10 % margins).
+    // The optimum at 50 um: 24.3 J at 20 um, 13.2 J at 50 um (10 % margins).
     above(f(tight, W), f(base, W), 0.10, "friction work 20 vs 50 um");
-    above(f(base, W), f(loose, W), 0.10, "friction work 50 vs 150 um");
-    // The slap the thesis blames grows with the clearance (0.004 -> 0.04 -> 0.6 J): 2x.
+    above(f(loose, W), f(base, W), 0.10, "friction work 150 vs 50 um");
+    // The slap grows with the clearance (0.006 -> 0.68 J from 20 to 50 um): 2x.
     assert!(f(loose, "slap_energy_j") > 2.0 * f(base, "slap_energy_j"));
     assert!(f(base, "slap_energy_j") > 2.0 * f(tight, "slap_energy_j"));
-    // Contact has its minimum near 50 um and rises again at 150 um (0.0045 -> 0.08 J): 2x.
-    assert!(
-        f(loose, CONTACT) > 2.0 * f(base, CONTACT),
-        "contact 150 um {} vs 50 um {}",
-        f(loose, CONTACT),
-        f(base, CONTACT)
-    );
-    assert!(
-        f(tight, CONTACT) > 2.0 * f(base, CONTACT),
-        "contact 20 um {} vs 50 um {}",
-        f(tight, CONTACT),
-        f(base, CONTACT)
-    );
+    // ... and with it the contact: none at 20 um, 0.15 J at 50 um, more at 150 um (2x).
+    assert!(f(loose, CONTACT) > 2.0 * f(base, CONTACT), "contact 150 um {} vs 50 um {}", f(loose, CONTACT), f(base, CONTACT));
+    assert!(f(base, CONTACT) > f(tight, CONTACT), "contact 50 um {} vs 20 um {}", f(base, CONTACT), f(tight, CONTACT));
 }
 
 /// Section 4.5 with SAE-40: the thesis's flatter profile lowers friction by
