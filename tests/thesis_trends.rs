@@ -15,7 +15,8 @@
 //! statements (viscosity, oil film, waviness, the viscosity model: 10
 //! runs, about 6 minutes on two cores); the other five (13 runs) are
 //! `#[ignore]`d and run with `cargo test --release -p pfric-cli --test thesis_trends --
-//! --ignored` (about 8 minutes), and every one of their points is in the
+//! --ignored` (about 30 minutes, most of it the 150 um clearance's eight
+//! slapping cycles), and every one of their points is in the
 //! full sweeps that docs/validation.md is made from.
 //!
 //! Margins: the shipped film grid is 0.75 % from a grid 1.5 times as fine in
@@ -148,7 +149,7 @@ fn oil_film_4_3() {
 /// piston slaps onto the liner (slap energy 0.006, 0.68, 6.6 J at 20, 50,
 /// 100 um; contact 0, 0.15, 21.1 J).
 #[test]
-#[ignore = "3 runs at 20 um oil film, one slapping across the bore, about 10 minutes; run with --ignored"]
+#[ignore = "3 runs at 20 um oil film, the 150 um one slapping for eight cycles without becoming periodic: about 25 minutes; run with --ignored"]
 fn clearance_4_4() {
     let (_d, rows) = sweep("4-4-clearance", false);
     let c = |v: &str| run(&rows, "skirt.clearance_um", v);
