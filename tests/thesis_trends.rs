@@ -15,7 +15,7 @@
 //! statements (viscosity, oil film, waviness, the viscosity model: 10
 //! runs, about 6 minutes on two cores); the other five (13 runs) are
 //! `#[ignore]`d and run with `cargo test --release -p pfric-cli --test thesis_trends --
-//! --ignored` (about 30 minutes, most of it the 150 um clearance's eight
+//! --ignored` (about 30 minutes, most of it the 125 um clearance's eight
 //! slapping cycles), and every one of their points is in the
 //! full sweeps that docs/validation.md is made from.
 //!
@@ -149,19 +149,19 @@ fn oil_film_4_3() {
 /// piston slaps onto the liner (slap energy 0.006, 0.68, 6.6 J at 20, 50,
 /// 100 um; contact 0, 0.15, 21.1 J).
 #[test]
-#[ignore = "3 runs at 20 um oil film, the 150 um one slapping for eight cycles without becoming periodic: about 25 minutes; run with --ignored"]
+#[ignore = "3 runs at 20 um oil film, the 125 um one slapping for eight cycles without becoming periodic: about 20 minutes; run with --ignored"]
 fn clearance_4_4() {
     let (_d, rows) = sweep("4-4-clearance", false);
     let c = |v: &str| run(&rows, "skirt.clearance_um", v);
-    let (tight, base, loose) = (c("20"), c("50"), c("150"));
-    // The optimum at 50 um: 24.3 J at 20 um, 13.2 J at 50 um (10 % margins).
+    let (tight, base, loose) = (c("20"), c("50"), c("125"));
+    // The optimum at 50 um: 24.3 J at 20 um, 13.2 J at 50 um, 47.3 J at 125 um (10 % margins).
     above(f(tight, W), f(base, W), 0.10, "friction work 20 vs 50 um");
-    above(f(loose, W), f(base, W), 0.10, "friction work 150 vs 50 um");
-    // The slap grows with the clearance (0.006 -> 0.68 J from 20 to 50 um): 2x.
+    above(f(loose, W), f(base, W), 0.10, "friction work 125 vs 50 um");
+    // The slap grows with the clearance (0.006, 0.68, 11.7 J at 20, 50, 125 um): 2x.
     assert!(f(loose, "slap_energy_j") > 2.0 * f(base, "slap_energy_j"));
     assert!(f(base, "slap_energy_j") > 2.0 * f(tight, "slap_energy_j"));
-    // ... and with it the contact: none at 20 um, 0.15 J at 50 um, more at 150 um (2x).
-    assert!(f(loose, CONTACT) > 2.0 * f(base, CONTACT), "contact 150 um {} vs 50 um {}", f(loose, CONTACT), f(base, CONTACT));
+    // ... and with it the contact: none at 20 um, 0.15 J at 50 um, 37.9 J at 125 um (2x).
+    assert!(f(loose, CONTACT) > 2.0 * f(base, CONTACT), "contact 125 um {} vs 50 um {}", f(loose, CONTACT), f(base, CONTACT));
     assert!(f(base, CONTACT) > f(tight, CONTACT), "contact 50 um {} vs 20 um {}", f(base, CONTACT), f(tight, CONTACT));
 }
 
