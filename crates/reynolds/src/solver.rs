@@ -249,23 +249,11 @@ pub struct SolverOptions {
     pub max_iterations: usize,
     /// Sparse LU kernel.
     pub kernel: LuKernel,
-    /// The legacy film fraction of the shear: the oil layer a starved
-    /// inlet's sliding surface carries ahead of the film shears as `theta mu
-    /// U / h` although it does not touch the other surface, and an edge node
-    /// takes the film fraction 1 (or the supplied one) instead of the oil
-    /// that leaves through it. Off by default ([`FilmSolver::shear_stress`]).
-    pub legacy_shear: bool,
 }
 
 impl Default for SolverOptions {
     fn default() -> Self {
-        Self {
-            cavitation: Cavitation::Jfo,
-            tolerance: 1e-10,
-            max_iterations: 60,
-            kernel: LuKernel::NestedDissection,
-            legacy_shear: false,
-        }
+        Self { cavitation: Cavitation::Jfo, tolerance: 1e-10, max_iterations: 60, kernel: LuKernel::NestedDissection }
     }
 }
 
@@ -1229,11 +1217,7 @@ impl FilmSolver {
     fn edge_fraction(&self, i: usize, j: usize, c: usize, pb: &FilmProblem<'_>) -> f64 {
         let g = &self.grid;
         let upstream = if pb.speed >= 0.0 { Edge::XStart } else { Edge::XEnd };
-        if !g.on_edge(i, j)
-            || self.edge_of(c) == upstream
-            || self.options.cavitation != Cavitation::Jfo
-            || self.options.legacy_shear
-        {
+        if !g.on_edge(i, j) || self.edge_of(c) == upstream || self.options.cavitation != Cavitation::Jfo {
             return self.boundary_theta[c];
         }
         let ii = if g.periodic_x { i } else { i.clamp(1, g.nx - 2) };
@@ -1257,12 +1241,7 @@ impl FilmSolver {
     fn mark_bridged(&mut self, pb: &FilmProblem<'_>) {
         self.bridged.iter_mut().for_each(|b| *b = true);
         let g = self.grid;
-        if self.options.cavitation != Cavitation::Jfo
-            || self.options.legacy_shear
-            || pb.supply.is_none()
-            || pb.speed == 0.0
-            || g.periodic_x
-        {
+        if self.options.cavitation != Cavitation::Jfo || pb.supply.is_none() || pb.speed == 0.0 || g.periodic_x {
             return;
         }
         for j in 0..g.ny {
