@@ -84,8 +84,7 @@ fn shipped_case_runs_and_writes_its_outputs() {
         .iter()
         .map(|c| columns.iter().position(|h| h == c).unwrap_or_else(|| panic!("no {c}")))
         .collect();
-    let rows: Vec<Vec<f64>> =
-        lines.map(|row| row.split(',').map(|c| c.parse::<f64>().unwrap()).collect()).collect();
+    let rows: Vec<Vec<f64>> = lines.map(|row| row.split(',').map(|c| c.parse::<f64>().unwrap()).collect()).collect();
     assert_eq!(rows.len(), 721);
     let largest = rows.iter().flat_map(|r| power.iter().map(|&c| r[c].abs())).fold(0.0, f64::max);
     assert!(largest > 100.0, "largest friction power {largest} W");

@@ -161,7 +161,12 @@ fn clearance_4_4() {
     assert!(f(loose, "slap_energy_j") > 2.0 * f(base, "slap_energy_j"));
     assert!(f(base, "slap_energy_j") > 2.0 * f(tight, "slap_energy_j"));
     // ... and with it the contact: none at 20 um, 0.15 J at 50 um, 37.9 J at 125 um (2x).
-    assert!(f(loose, CONTACT) > 2.0 * f(base, CONTACT), "contact 125 um {} vs 50 um {}", f(loose, CONTACT), f(base, CONTACT));
+    assert!(
+        f(loose, CONTACT) > 2.0 * f(base, CONTACT),
+        "contact 125 um {} vs 50 um {}",
+        f(loose, CONTACT),
+        f(base, CONTACT)
+    );
     assert!(f(base, CONTACT) > f(tight, CONTACT), "contact 50 um {} vs 20 um {}", f(base, CONTACT), f(tight, CONTACT));
 }
 
@@ -193,7 +198,12 @@ fn ovality_4_6() {
     let (_d, rows) = sweep("4-6-ovality", false);
     let (full, half) = (run(&rows, "label", "ovality=100%"), run(&rows, "label", "ovality=50%"));
     // No contact to remove: below 1e-6 J in both (of 19 J).
-    assert!(f(full, CONTACT) < 1e-6 && f(half, CONTACT) < 1e-6, "contact {} and {}", f(full, CONTACT), f(half, CONTACT));
+    assert!(
+        f(full, CONTACT) < 1e-6 && f(half, CONTACT) < 1e-6,
+        "contact {} and {}",
+        f(full, CONTACT),
+        f(half, CONTACT)
+    );
     // Hydrodynamic work rises (18.71 -> 19.23 J, +2.8 %): assert +1 %, which the
     // grid error (0.75 %) cannot produce, and so does the net.
     above(f(half, HYDRO), f(full, HYDRO), 0.01, "hydrodynamic work 50 % vs 100 % ovality");
@@ -242,7 +252,12 @@ fn waviness_roughness_4_8() {
     above(f(wavy, W), f(base, W), 0.20, "friction work 20 vs 10 um waviness");
     // The crests touch at 20 um (1.86 J of 38.8 J; assert 2 %), not at 10 or 0.1 um.
     assert!(f(wavy, CONTACT) > 0.02 * f(wavy, W), "contact 20 um {} of {}", f(wavy, CONTACT), f(wavy, W));
-    assert!(f(base, CONTACT) < 1e-6 && f(smooth, CONTACT) < 1e-6, "contact {} {}", f(base, CONTACT), f(smooth, CONTACT));
+    assert!(
+        f(base, CONTACT) < 1e-6 && f(smooth, CONTACT) < 1e-6,
+        "contact {} {}",
+        f(base, CONTACT),
+        f(smooth, CONTACT)
+    );
     // Roughness 0.2 -> 1 um at 10 um waviness: 0.06 % on the shipped grid; within 2 % (negligible).
     let change = (f(rough, W) - f(base, W)).abs() / f(base, W);
     assert!(change < 0.02, "roughness 1 um changes friction work by {:.1} %", change * 100.0);

@@ -7,8 +7,8 @@ use anyhow::{bail, Context, Result};
 
 use pfric_contact::{GreenwoodTripp, Material, Roughness};
 use pfric_dynamics::compliance::{ComplianceMatrix, EdgeSupport, SkirtGrid, SkirtShell};
-use pfric_dynamics::cycle::{FilmStorage, 
-    ContactSettings, Coupling, CycleOptions, EngineCase, FilmSettings, Texture, Thermal, Viscosity,
+use pfric_dynamics::cycle::{
+    ContactSettings, Coupling, CycleOptions, EngineCase, FilmSettings, FilmStorage, Texture, Thermal, Viscosity,
 };
 use pfric_dynamics::gas::{CylinderGeometry, CylinderPressure, Interpolation, SingleZoneParams};
 use pfric_dynamics::kinematics::{omega_from_rpm, SliderCrank};

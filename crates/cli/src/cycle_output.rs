@@ -905,8 +905,8 @@ fn widen_extent(range: Option<(f64, f64)>) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use pfric_dynamics::cycle::FilmBalance;
     use approx::assert_relative_eq;
+    use pfric_dynamics::cycle::FilmBalance;
     use pfric_dynamics::cycle::{CycleCounters, CycleSummary};
     use pfric_dynamics::skirt::Side;
 

@@ -785,7 +785,8 @@ struct BalanceSums {
 
 impl BalanceSums {
     fn restart(&mut self) {
-        *self = Self { oil_at_start: self.oil_now, oil_now: self.oil_now, gap_volume: self.gap_volume, ..Self::default() };
+        *self =
+            Self { oil_at_start: self.oil_now, oil_now: self.oil_now, gap_volume: self.gap_volume, ..Self::default() };
     }
 
     fn add(&mut self, film: &FilmSummary, dt: f64) {
@@ -1080,13 +1081,8 @@ impl<'a> SkirtOde<'a> {
             }
         }
         self.before = self.accepted.map(|a| a.t);
-        self.accepted = Some(Accepted {
-            t,
-            y: [y[0], y[1], y[2], y[3]],
-            dydt,
-            last: self.last,
-            residual: self.last_residual,
-        });
+        self.accepted =
+            Some(Accepted { t, y: [y[0], y[1], y[2], y[3]], dydt, last: self.last, residual: self.last_residual });
         Ok(())
     }
 
