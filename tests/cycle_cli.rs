@@ -277,6 +277,31 @@ fn a_coupling_failure_is_retried_on_a_finer_grid_and_recorded() {
     assert_eq!(s["inputs"]["film.circumferential_nodes"], 9);
 }
 
+/// A skirt pressed into the liner deeper than the contact law reaches (every
+/// crest flat and its asperities compressed 16 sigma) stops at once with the
+/// node, the gap and what to change, instead of solving the rough-crest
+/// problem directly at every node (which sat at 0 deg for minutes). A cold
+/// interference of 200 um, and the default thermal growth (about 200 um at a
+/// 200 C skirt, more than the 50 um cold clearance) both do; so does a
+/// compliant skirt at 50 um interference, whose coupled answer is still too
+/// deep. The generic step-size advice is not given: it would not help.
+#[test]
+fn an_interference_beyond_the_contact_law_stops_at_once_and_says_why() {
+    for (name, sets) in [
+        ("cold", &["skirt.clearance_um=-200", "compliance.model=rigid"][..]),
+        ("hot", &["thermal.enabled=true"][..]),
+        ("compliant", &["skirt.clearance_um=-50"][..]),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let (err, s) = failing_case(dir.path(), sets);
+        assert!(err.contains("crank angle 0.00 deg") && err.contains("the skirt overlaps the liner"), "{name}: {err}");
+        assert!(err.contains("raise skirt.clearance_um") && err.contains("thermal.skirt_top_c"), "{name}: {err}");
+        assert!(err.contains("deepest tabulated state"), "{name}: {err}");
+        assert!(!err.contains("solver.max_step_deg"), "{name}: {err}");
+        assert_eq!(s["status"], "failed", "{name}");
+    }
+}
+
 /// Thermal growth: an aluminium skirt at 150-200 C in a cast-iron liner at
 /// 105-175 C closes a 250 um cold clearance by roughly 100-170 um
 /// (76 mm x (2.1e-5 x 130..180 K - 1.1e-5 x 85..155 K)), so the hot run

@@ -239,9 +239,10 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
                 }
                 None => String::new(),
             };
+            let advice = e.advice().map(|a| format!("; {a}")).unwrap_or_default();
             return Err(anyhow::Error::new(e).context(format!(
                 "{}: the cycle failed{retry} (summary.json in {} records it, cycle.csv keeps the rows computed so \
-                 far); try a smaller solver.max_step_deg, a looser solver.rtol or a finer film grid",
+                 far){advice}",
                 values.file.display(),
                 dir.display()
             )));

@@ -37,6 +37,22 @@ pub enum ContactError {
         /// The mean-plane separation asked for.
         separation: f64,
     },
+    /// A rough wavy surface has been pressed deeper than its tabulated law
+    /// reaches: every crest is flattened and every asperity compressed by more
+    /// than 16 sigma. The exact solve there costs seconds per call (thousands of
+    /// conjugate-gradient sweeps over the wave), so a cycle that asked for it
+    /// at every node would sit still; and a skirt this deep in the liner is an
+    /// interference the clearance leaves no room for, not a film problem.
+    #[error(
+        "mean-plane separation {separation:.4e} m lies below the rough wavy contact's deepest tabulated state \
+         ({deepest:.4e} m: every crest flat, every asperity compressed 16 sigma)"
+    )]
+    BeyondTable {
+        /// The mean-plane separation asked for.
+        separation: f64,
+        /// The deepest separation the law covers.
+        deepest: f64,
+    },
     /// The numerical rough-wave contact solve did not converge (reported,
     /// never expected: Newton with damping on a monotone problem).
     #[error("rough-wave contact solve did not converge at separation {separation} m (residual {residual} m)")]

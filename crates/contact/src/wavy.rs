@@ -456,6 +456,12 @@ impl WavyContact {
         Ok(me)
     }
 
+    /// The deepest mean-plane separation [`Self::evaluate`] answers for rough
+    /// crests (every rigid local gap below -16 sigma), or None for smooth ones.
+    pub fn deepest_separation(&self) -> Option<f64> {
+        self.table.as_ref().and_then(|t| t.d.first().copied())
+    }
+
     /// The model in use (rough crests), or `Series` for smooth crests.
     pub fn model(&self) -> RoughWaveModel {
         self.model
@@ -477,7 +483,9 @@ impl WavyContact {
 
     /// Mean contact pressure, derivative and contact fraction at mean-plane
     /// separation d (m). Smooth crests: errors for d <= 0 (see
-    /// [`ElasticWave::load`]); rough crests: defined for every finite d.
+    /// [`ElasticWave::load`]); rough crests: from the table down to
+    /// [`Self::deepest_separation`], below it [`ContactError::BeyondTable`]
+    /// ([`Self::evaluate_exact`] solves there, slowly).
     pub fn evaluate(&self, d: f64) -> Result<WavyContactState, ContactError> {
         finite("separation", d)?;
         let Some(table) = &self.table else {
@@ -488,7 +496,7 @@ impl WavyContact {
             return Ok(WavyContactState::ZERO);
         }
         if d < table.d[0] {
-            return self.rough_exact(d);
+            return Err(ContactError::BeyondTable { separation: d, deepest: table.d[0] });
         }
         let i = table.d.partition_point(|&x| x <= d).clamp(1, n - 1) - 1;
         let (d0, d1) = (table.d[i], table.d[i + 1]);
@@ -509,6 +517,31 @@ impl WavyContact {
             dpressure_dgap: dp.min(0.0),
             contact_fraction: self.wave.contact_fraction(p),
         })
+    }
+
+    /// [`Self::evaluate`], continued below the table along its tangent at the
+    /// deepest node (the pressure's value and slope there), together with the
+    /// [`ContactError::BeyondTable`] a caller raises if the state is final.
+    ///
+    /// For iterations that pass through a too-deep gap on their way to a
+    /// shallower answer (a compliant skirt first pressed at its rigid gap
+    /// springs back): the tangent keeps the pressure monotone and C1, so
+    /// Newton's method sees the right direction, and costs nothing.
+    pub fn evaluate_continued(&self, d: f64) -> Result<(WavyContactState, Option<ContactError>), ContactError> {
+        match self.evaluate(d) {
+            Err(beyond @ ContactError::BeyondTable { .. }) => {
+                let table = self.table.as_ref().expect("only a table ends");
+                let (d0, p0, dp0) = (table.d[0], table.p[0], table.dp[0]);
+                let p = p0 + dp0 * (d - d0);
+                let state = WavyContactState {
+                    pressure: p,
+                    dpressure_dgap: dp0,
+                    contact_fraction: self.wave.contact_fraction(p),
+                };
+                Ok((state, Some(beyond)))
+            }
+            other => other.map(|s| (s, None)),
+        }
     }
 
     /// The rough law solved directly (no table): slow, exact for the model.

@@ -371,9 +371,19 @@ fn rough_table_matches_direct_solution_and_is_monotone() {
             prev = t.pressure;
         }
         assert_eq!(wc.evaluate(top + 1e-9).unwrap().pressure, 0.0);
-        // Far below the table: still finite, positive, larger, and continuous
-        // with the table at its lower end.
-        let deep = wc.evaluate(-3.0 * a).unwrap();
+        // Far below the table: a typed error naming the table's end (the
+        // exact solve there is the slow reference, still finite and larger).
+        let deepest = wc.deepest_separation().unwrap();
+        assert!(deepest < -0.5 * a, "{shape:?}: table ends at {deepest}");
+        let below = deepest - a;
+        match wc.evaluate(below) {
+            Err(ContactError::BeyondTable { separation, deepest: end }) => {
+                assert_eq!((separation, end), (below, deepest));
+            }
+            other => panic!("{shape:?}: {other:?}"),
+        }
+        assert!(wc.evaluate(deepest).is_ok());
+        let deep = wc.evaluate_exact(below).unwrap();
         assert!(deep.pressure.is_finite() && deep.pressure > prev);
         // dp/dd against a central difference (tolerance 1e-3: Hermite derivative).
         for &d in &[0.3 * a, 0.9 * a, a + 2.0 * sigma] {
@@ -502,4 +512,31 @@ fn model_selection_and_series_error_for_thin_roughness() {
         let r = ratio(d);
         assert!(r > 0.9 && r < 1.0, "d/A = {}: {r}", d / a);
     }
+}
+
+#[test]
+fn continued_law_is_the_tangent_below_the_table() {
+    // Below the table the continued law is the tangent at its deepest node:
+    // equal value and slope there (to 1e-9 relative: the table's evaluation
+    // at its own node goes through ln p and back), linear beyond, flagged.
+    let (a, sigma) = (5e-6, 0.4e-6);
+    let (wc, _) = rough_with(WaveShape::Sawtooth, a, 200e-6, sigma, RoughWaveModel::Coupled);
+    let d0 = wc.deepest_separation().unwrap();
+    let at = wc.evaluate(d0).unwrap();
+    let (in_table, flag) = wc.evaluate_continued(d0).unwrap();
+    assert!(flag.is_none());
+    assert_eq!(in_table, at);
+    for depth in [1e-3 * sigma, sigma, 10.0 * a] {
+        let (s, flag) = wc.evaluate_continued(d0 - depth).unwrap();
+        assert!(matches!(flag, Some(ContactError::BeyondTable { .. })), "{depth}: {flag:?}");
+        let line = at.pressure - at.dpressure_dgap * depth;
+        assert!((s.pressure - line).abs() <= 1e-9 * line, "{depth}: {} vs {line}", s.pressure);
+        assert!((s.dpressure_dgap / at.dpressure_dgap - 1.0).abs() < 1e-9);
+    }
+    // Continuity from above: the last table interval ends on the tangent.
+    let eps = 1e-6 * sigma;
+    let above = wc.evaluate(d0 + eps).unwrap();
+    let below = wc.evaluate_continued(d0 - eps).unwrap().0;
+    let slope = (above.pressure - below.pressure) / (2.0 * eps);
+    assert!((slope / at.dpressure_dgap - 1.0).abs() < 1e-4, "{slope} vs {}", at.dpressure_dgap);
 }

@@ -703,6 +703,21 @@ pub enum CycleError {
     },
 }
 
+impl CycleError {
+    /// What to try, for a failure whose own message does not say it: the
+    /// integrator's and the coupling's failures hinge on step and grid
+    /// choices; an interference (contact beyond its law) on the case.
+    pub fn advice(&self) -> Option<&'static str> {
+        match self {
+            CycleError::Integrator { source: BdfError::Rhs { source: DynamicsError::Contact { .. }, .. }, .. } => None,
+            CycleError::Integrator { .. } => {
+                Some("try a smaller solver.max_step_deg, a looser solver.rtol or a finer film grid")
+            }
+            CycleError::Input(_) | CycleError::NegativeWork { .. } => None,
+        }
+    }
+}
+
 /// State of one skirt side during the run.
 struct SideState {
     mesh: SideMesh,
@@ -1234,6 +1249,9 @@ impl<'a> SkirtOde<'a> {
                 },
                 None => Storage::Squeeze(NodeField::PerNode(&side.rate)),
             };
+            // A node deeper in the liner than the contact law reaches, in the
+            // latest iterate: an error if that iterate is the answer.
+            let mut too_deep: Option<(DynamicsError, f64)> = None;
             for iteration in 0..iterations {
                 // Gap with the current deformation.
                 for k in 0..side.gap.len() {
@@ -1265,10 +1283,28 @@ impl<'a> SkirtOde<'a> {
                 // Contact pressure from the gap to the crests' mean line, and
                 // its slope (for the Newton coupling).
                 ev.peak_contact = 0.0;
+                too_deep = None;
                 for k in 0..side.gap.len() {
                     let h = side.total[k];
                     let (pc, dpc) = match (&side.wavy, &case.contact) {
-                        (Some(w), _) => w.evaluate(h).map_or((0.0, 0.0), |s| (s.pressure, s.dpressure_dgap)),
+                        (Some(w), _) => {
+                            let contact_error = |source| DynamicsError::Contact {
+                                side: mesh.side.name(),
+                                ca_deg,
+                                depth_mm: mesh.z[k % mesh.grid.nx] * 1e3,
+                                angle_deg: mesh.theta[k / mesh.grid.nx].to_degrees(),
+                                gap_um: h * 1e6,
+                                source,
+                            };
+                            let (s, beyond) = w.evaluate_continued(h).map_err(contact_error)?;
+                            // The deepest node's, raised if this iterate is the answer.
+                            if let Some(e) = beyond {
+                                if too_deep.as_ref().is_none_or(|(_, deepest)| h < *deepest) {
+                                    too_deep = Some((contact_error(e), h));
+                                }
+                            }
+                            (s.pressure, s.dpressure_dgap)
+                        }
                         (None, Some(c)) => {
                             let a = c.asperities.pressure_and_derivative(h);
                             (a.pressure, a.dpressure_dgap)
@@ -1435,6 +1471,9 @@ impl<'a> SkirtOde<'a> {
                     coupling,
                     advice,
                 });
+            }
+            if let Some((e, _)) = too_deep {
+                return Err(e);
             }
             // Resultants: film normal force, contact force, shear and friction.
             let ev = &mut evals[si];

@@ -1,6 +1,7 @@
 //! The crate's top-level error: everything a cycle can fail with, each
 //! lower-level error kept as its source.
 
+use pfric_contact::ContactError;
 use pfric_reynolds::FilmError;
 
 /// An error of the piston dynamics.
@@ -24,6 +25,30 @@ pub enum DynamicsError {
         /// The film solver's error.
         #[source]
         source: FilmError,
+    },
+    /// The contact law cannot answer at a node's gap: the skirt is pressed
+    /// into the liner deeper than the rough contact covers (an interference
+    /// the clearance and thermal growth leave no room for).
+    #[error(
+        "asperity contact on the {side} side at crank angle {ca_deg:.2} deg, {depth_mm:.2} mm below the skirt \
+         top, {angle_deg:.1} deg from the thrust line: the gap to the crests' mean line is {gap_um:.2} um, the \
+         skirt overlaps the liner; raise skirt.clearance_um, or check the thermal growth (thermal.skirt_top_c, \
+         thermal.skirt_bottom_c) and the profile"
+    )]
+    Contact {
+        /// Skirt side.
+        side: &'static str,
+        /// Crank angle, degrees.
+        ca_deg: f64,
+        /// The node's depth below the skirt top, mm.
+        depth_mm: f64,
+        /// The node's angle from the thrust line, degrees.
+        angle_deg: f64,
+        /// The gap at the node, um.
+        gap_um: f64,
+        /// The contact model's error.
+        #[source]
+        source: ContactError,
     },
     /// The elastic coupling did not converge.
     #[error(
