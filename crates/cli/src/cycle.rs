@@ -216,13 +216,13 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
             failed.insert("status".into(), "failed".into());
             // The whole chain, down to the film or coupling that failed.
             failed.insert("error".into(), error_chain(&e).into());
-            if let pfric_dynamics::cycle::CycleError::Integrator { cycle, partial_rows, .. } = &e {
+            if let Some((cycle, partial_rows)) = e.partial_rows() {
                 if !partial_rows.is_empty() {
                     let partial =
-                        pfric_dynamics::cycle::CycleResult { rows: partial_rows.clone(), ..Default::default() };
+                        pfric_dynamics::cycle::CycleResult { rows: partial_rows.to_vec(), ..Default::default() };
                     write_cycle_csv(&dir.join("cycle.csv"), &partial)?;
                     failed.insert("incomplete_rows".into(), partial_rows.len().into());
-                    failed.insert("incomplete_cycle".into(), (*cycle).into());
+                    failed.insert("incomplete_cycle".into(), cycle.into());
                 }
             }
             failed.extend(extra);

@@ -461,6 +461,10 @@ pub struct CycleOptions {
     /// (the thesis's `dh/h` control, Eq. 5.31); a longer step is rejected
     /// and retried shorter. Infinite: no limit.
     pub max_dh_over_h: f64,
+    /// Integrator steps allowed per degree of crank angle between two output
+    /// rows before the run stops as [`CycleError::Stalled`]
+    /// ([`MAX_STEPS_PER_DEGREE`]).
+    pub max_steps_per_degree: usize,
 }
 
 impl Default for CycleOptions {
@@ -475,6 +479,7 @@ impl Default for CycleOptions {
             snapshots_deg: Vec::new(),
             max_step_deg: 2.0,
             max_dh_over_h: 0.1,
+            max_steps_per_degree: MAX_STEPS_PER_DEGREE,
         }
     }
 }
@@ -690,6 +695,31 @@ pub enum CycleError {
         /// nothing computed is lost.
         partial_rows: Vec<CycleRow>,
     },
+    /// The integrator took its whole budget of steps between two output rows:
+    /// the run is not going on, whatever the round-off, so it stops with where
+    /// and why instead of creeping (the budget is
+    /// [`CycleOptions::max_steps_per_degree`]).
+    #[error(
+        "cycle {cycle}, crank angle {ca_deg:.3} deg: {steps} integrator steps without reaching the next output row \
+         (last step {step_deg:.2e} deg, force-balance residual {residual:.2e}); the piston's motion is stiffer here \
+         than the integrator can follow: a contact chattering without a film to damp it, or a film the grid does \
+         not resolve; try a finer film grid (film.axial_nodes, film.circumferential_nodes), a looser solver.rtol, \
+         or more oil (oil.film_um)"
+    )]
+    Stalled {
+        /// Cycle, 1-based.
+        cycle: usize,
+        /// Crank angle, degrees.
+        ca_deg: f64,
+        /// Steps taken since the last output row.
+        steps: usize,
+        /// The last step size, degrees of crank angle.
+        step_deg: f64,
+        /// The force balance's residual at the last evaluation.
+        residual: f64,
+        /// The output rows of the failing cycle up to the stall.
+        partial_rows: Vec<CycleRow>,
+    },
     /// A friction work came out negative.
     #[error(
         "the {part} friction work is {work:.3e} J over the cycle: friction cannot give energy to the piston; \
@@ -712,6 +742,16 @@ impl CycleError {
             CycleError::Integrator { source: BdfError::Rhs { source: DynamicsError::Contact { .. }, .. }, .. } => None,
             CycleError::Integrator { .. } => {
                 Some("try a smaller solver.max_step_deg, a looser solver.rtol or a finer film grid")
+            }
+            CycleError::Input(_) | CycleError::NegativeWork { .. } | CycleError::Stalled { .. } => None,
+        }
+    }
+
+    /// The cycle a failure happened in and the output rows it had computed.
+    pub fn partial_rows(&self) -> Option<(usize, &[CycleRow])> {
+        match self {
+            CycleError::Integrator { cycle, partial_rows, .. } | CycleError::Stalled { cycle, partial_rows, .. } => {
+                Some((*cycle, partial_rows))
             }
             CycleError::Input(_) | CycleError::NegativeWork { .. } => None,
         }
@@ -1683,6 +1723,14 @@ fn lateral_energy(inertia: &PistonInertia, de: [f64; 2]) -> f64 {
     0.5 * (inertia.piston_mass * v_cg * v_cg + inertia.pin_mass * v_pin * v_pin + inertia.inertia * w * w)
 }
 
+/// Integrator steps allowed per degree of crank angle between output rows
+/// before the run stops as [`CycleError::Stalled`], by default. The shipped case takes
+/// about 7 per degree over a cycle; 2000 is far beyond any run that is
+/// going on, and on the default grid (a few ms a step) it stops a stalled run
+/// within seconds. A count, not a time, so the outcome never depends on the
+/// machine's load.
+pub const MAX_STEPS_PER_DEGREE: usize = 2000;
+
 /// Runs cycles from a centred piston until periodic and reports the last.
 pub fn run(
     case: &EngineCase,
@@ -1732,7 +1780,9 @@ pub fn run(
             match $result {
                 Ok(v) => v,
                 Err(mut e) => {
-                    if let CycleError::Integrator { partial_rows, .. } = &mut e {
+                    if let CycleError::Integrator { partial_rows, .. } | CycleError::Stalled { partial_rows, .. } =
+                        &mut e
+                    {
                         *partial_rows = std::mem::take(&mut $rows);
                     }
                     return Err(e);
@@ -1741,6 +1791,10 @@ pub fn run(
         };
     }
     let mut bdf = Bdf::new(NSTATE, bdf_options).map_err(|e| wrap(0, 0.0, e.cast()))?;
+    if options.max_steps_per_degree == 0 {
+        return Err(DynamicsError::invalid("solver.max_steps_per_degree", "0; must be at least 1").into());
+    }
+    let step_budget = (options.max_steps_per_degree as f64 * step).ceil() as usize;
     let n_out = (720.0 / step).round() as usize;
     let mut y0 = [0.0; NSTATE];
     let mut previous: Option<Vec<[f64; 2]>> = None;
@@ -1774,6 +1828,7 @@ pub fn run(
         let mut y_prev = y0;
         let mut cycle_snaps = Vec::new();
         let mut k_out = 0usize;
+        let mut steps_since_row = 0usize;
         loop {
             // The integrator's new point is accepted (the transient film
             // steps from it next); the rows inside the step it ended are
@@ -1850,8 +1905,24 @@ pub fn run(
                 // The rows up to the integrator's time carry the steps so far.
                 pending_dh = 0.0;
                 emitted = false;
+                steps_since_row = 0;
+            }
+            if steps_since_row >= step_budget {
+                let ca_deg = (omega * bdf.t()).to_degrees().rem_euclid(720.0);
+                keep_rows!(
+                    Err(CycleError::Stalled {
+                        cycle,
+                        ca_deg,
+                        steps: steps_since_row,
+                        step_deg: (omega * bdf.step_size()).to_degrees(),
+                        residual: ode.last_residual,
+                        partial_rows: Vec::new(),
+                    }),
+                    rows
+                );
             }
             keep_rows!(bdf.step(&mut ode).map_err(|e| wrap(cycle, bdf.t(), e)), rows);
+            steps_since_row += 1;
             let y_new: [f64; NSTATE] = bdf.y().try_into().expect("state dimension");
             let dh = ode.dh_over_h(&y_prev, &y_new);
             pending_dh = pending_dh.max(dh);

@@ -284,3 +284,27 @@ fn elastic_squeeze_changes_the_cycle_and_keeps_the_balances() {
         }
     }
 }
+
+/// The step budget between output rows: a run that needs more steps than it
+/// allows stops as `Stalled`, at once, with the rows computed so far, the
+/// crank angle past the last row, and what to try. (A budget of one step per
+/// degree stalls the reference engine wherever a row needs two steps, near
+/// the first dead centre's slap at the latest.)
+#[test]
+fn a_run_out_of_step_budget_stops_with_its_rows() {
+    use pfric_dynamics::cycle::CycleError;
+    let options = CycleOptions { max_cycles: 1, max_steps_per_degree: 1, ..Default::default() };
+    match run(&case(), &options, &mut Silent) {
+        Err(e @ CycleError::Stalled { .. }) => {
+            let text = e.to_string();
+            assert!(text.contains("film.axial_nodes") && text.contains("solver.rtol"), "{text}");
+            let CycleError::Stalled { cycle, ca_deg, steps, partial_rows, .. } = e else { unreachable!() };
+            assert_eq!((cycle, steps), (1, 1));
+            let last = partial_rows.last().expect("rows before the stall").ca_deg;
+            assert!(ca_deg > last && ca_deg < last + 1.0, "stalled at {ca_deg} after the row at {last}");
+        }
+        other => panic!("expected a stall, got {:?}", other.map(|r| r.summary.friction_work)),
+    }
+    let zero = CycleOptions { max_steps_per_degree: 0, ..options };
+    assert!(run(&case(), &zero, &mut Silent).unwrap_err().to_string().contains("max_steps_per_degree"));
+}
