@@ -17,17 +17,20 @@
 //! - [`run`]: the rayon fan-out, `sweep.csv` appended and flushed per
 //!   finished run, `--resume`, progress through an [`Observer`].
 //! - [`merge`]: joins shard folders, checking their grid hashes.
+//! - [`shard_progress`]: a shard's runs done, failed and missing, from its store.
 //! - [`sensitivity`]: the ranked one-at-a-time table (`sensitivity.csv`,
 //!   `sensitivity.md`).
 
 mod error;
 mod exec;
 mod grid;
+mod progress;
 mod sensitivity;
 mod store;
 
 pub use error::{GridError, SweepError};
 pub use exec::{merge, run, Figure, Figures, Observer, Options, Quiet, Report, Runner, Status};
+pub use progress::{shard_progress, ShardProgress};
 pub use grid::{value_text, Axis, CaseKeys, Design, Grid, Plan, RunSpec, Shard, Spacing, DEFAULT_MAX_RUNS};
 pub use sensitivity::{sensitivity, AxisEffect, Measure, Point, Sensitivity, Step};
 pub use store::{hash_bytes, hash_file, Manifest, ManifestAxis, ManifestRun, Table, STATUS_FAILED, STATUS_OK};
