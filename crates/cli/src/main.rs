@@ -15,6 +15,7 @@ mod keys;
 mod oil;
 mod plot;
 mod report;
+mod slurm;
 mod sweep;
 mod sweep_plot;
 

@@ -1,5 +1,6 @@
 //! `pfric sweep GRID.toml [--out DIR] [--jobs N] [--shard K/N] [--resume] [--keep-runs] [--formats svg,png] [--quiet]`
-//! and `pfric sweep merge DIR... [--out DIR] [--formats svg,png]`.
+//! and `pfric sweep merge DIR... [--out DIR] [--formats svg,png]`; `--slurm` and
+//! `pfric sweep status` are in `slurm.rs`.
 //!
 //! The engine side of the parameter sweep (the generic part is the
 //! `pfric-sweep` crate): the grid's runs are validated against the case-key
@@ -64,6 +65,26 @@ pub struct SweepArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Run the sweep on a Slurm cluster: write batch scripts into the output folder (a job
+    /// array of --tasks shards and a merge job) and submit them with sbatch (docs/cluster.md).
+    /// With --resume: submit the shards that miss runs. --jobs is then the CPUs of each task
+    /// (default 1).
+    #[arg(long, conflicts_with_all = ["shard", "check", "quiet"])]
+    pub slurm: bool,
+    /// With --slurm: shards, one Slurm task each (default: one per --jobs runs, at most 100).
+    #[arg(long, value_name = "N", requires = "slurm")]
+    pub tasks: Option<usize>,
+    /// With --slurm: an sbatch option for every job, written as an #SBATCH line (repeatable):
+    /// --slurm-arg=--partition=short --slurm-arg=--time=2:00:00.
+    #[arg(long = "slurm-arg", value_name = "ARG", requires = "slurm", allow_hyphen_values = true)]
+    pub slurm_args: Vec<String>,
+    /// With --slurm: one allocation running each shard as an srun step, then the merge,
+    /// instead of a job array and a merge job.
+    #[arg(long, requires = "slurm")]
+    pub srun_steps: bool,
+    /// With --slurm: write the scripts and print the sbatch commands; submit nothing.
+    #[arg(long, requires = "slurm")]
+    pub dry_run: bool,
 }
 
 /// Subcommands of `pfric sweep`.
@@ -72,6 +93,9 @@ pub enum SweepAction {
     /// Join shard output folders of one grid into one sweep.csv (and the
     /// sensitivity table once every run is there).
     Merge(MergeArgs),
+    /// Runs done, failed and missing per shard of a sharded or Slurm sweep, read from the run
+    /// stores, with the Slurm job states when scontrol is there.
+    Status(crate::slurm::StatusArgs),
 }
 
 /// Arguments of `pfric sweep merge`.
@@ -89,7 +113,7 @@ pub struct MergeArgs {
 }
 
 /// `name version`, recorded in sweep.json.
-fn tool() -> String {
+pub(crate) fn tool() -> String {
     format!("pfric {}", env!("CARGO_PKG_VERSION"))
 }
 
@@ -166,7 +190,7 @@ const FIRST_ATTEMPT: &str = "first_attempt";
 
 /// The figure columns: every scalar of summary.json and [`FIRST_ATTEMPT`],
 /// the friction figures first, then the others in alphabetical order.
-fn figure_names() -> Vec<String> {
+pub(crate) fn figure_names() -> Vec<String> {
     match summary_json(&CycleResult::default(), Map::new()) {
         Json::Object(m) => {
             let mut names: Vec<String> =
@@ -360,8 +384,10 @@ fn write_outputs(dir: &Path, manifest: &Manifest, table: &Table, formats: &[Stri
 
 /// Runs `pfric sweep`.
 pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<()> {
-    if let Some(SweepAction::Merge(m)) = &args.action {
-        return run_merge(m, out);
+    match &args.action {
+        Some(SweepAction::Merge(m)) => return run_merge(m, out),
+        Some(SweepAction::Status(s)) => return crate::slurm::run_status(s, out),
+        None => {}
     }
     let grid_path = args.grid.as_ref().context("a grid file is required")?;
     let formats = crate::plot::picture_formats(&args.formats)?;
@@ -377,6 +403,9 @@ pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<()> {
     let grid = Grid::read(grid_path)?;
     let keys = EngineKeys::new(&grid.base).with_context(|| format!("{}: the base case", grid_path.display()))?;
     let plan = grid.plan(&keys)?;
+    if args.slurm {
+        return crate::slurm::submit(args, grid_path, &grid, &plan, out);
+    }
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&plan.name));
     if args.check {
         let in_shard = plan.runs.iter().filter(|r| shard.contains(r.id)).count();

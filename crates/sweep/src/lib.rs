@@ -30,7 +30,9 @@ mod store;
 
 pub use error::{GridError, SweepError};
 pub use exec::{merge, run, Figure, Figures, Observer, Options, Quiet, Report, Runner, Status};
-pub use progress::{shard_progress, ShardProgress};
 pub use grid::{value_text, Axis, CaseKeys, Design, Grid, Plan, RunSpec, Shard, Spacing, DEFAULT_MAX_RUNS};
+pub use progress::{shard_progress, ShardProgress};
 pub use sensitivity::{sensitivity, AxisEffect, Measure, Point, Sensitivity, Step};
-pub use store::{hash_bytes, hash_file, Manifest, ManifestAxis, ManifestRun, Table, STATUS_FAILED, STATUS_OK};
+pub use store::{
+    hash_bytes, hash_file, write_atomic, Manifest, ManifestAxis, ManifestRun, Table, STATUS_FAILED, STATUS_OK,
+};

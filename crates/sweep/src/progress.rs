@@ -77,7 +77,8 @@ pub fn shard_progress(dir: &Path, shard: Shard, runs_total: usize) -> Result<Sha
         });
     }
     // Between writing sweep.json and sweep.csv a sweep has no rows yet.
-    let table = if csv.exists() { Table::read(&csv, &manifest.columns)?.0 } else { Table::new(manifest.columns.clone()) };
+    let table =
+        if csv.exists() { Table::read(&csv, &manifest.columns)?.0 } else { Table::new(manifest.columns.clone()) };
     let status = manifest.column("status").expect("every manifest has a status column");
     // A run's best row: an ok row counts over a failed one (a resumed run
     // that was redone).
