@@ -584,7 +584,8 @@ pub fn submit(args: &SweepArgs, grid_path: &Path, grid: &Grid, plan: &Plan, out:
             r.tasks
         ),
         (Some(n), _) => n,
-        (None, Some(r)) if !r.submissions.is_empty() => r.tasks,
+        // The split of before: its shards may hold runs (submitted, or run by hand).
+        (None, Some(r)) => r.tasks,
         (None, _) => runs.div_ceil(cpus).min(DEFAULT_MAX_TASKS),
     };
     let req = Request {
