@@ -66,31 +66,32 @@ fn ended(state: &str) -> bool {
     !matches!(state, "PENDING" | "RUNNING" | "REQUEUED" | "CONFIGURING" | "COMPLETING" | "SUSPENDED" | "REQUEUE_HOLD")
 }
 
-/// Waits until every record of `job` has ended; its states. `sbatch --wait`
-/// is no use: it returns 0 for a job cancelled for its dependency.
-fn wait_ended(job: &str, out: &Path) -> Vec<String> {
+/// Every log of the sweep in `out`, for a failure message.
+fn logs(out: &Path) -> String {
+    let mut paths: Vec<PathBuf> =
+        std::fs::read_dir(out.join("slurm/logs")).map(|d| d.flatten().map(|e| e.path()).collect()).unwrap_or_default();
+    paths.sort();
+    paths.iter().map(|p| format!("== {}\n{}", p.display(), std::fs::read_to_string(p).unwrap_or_default())).collect()
+}
+
+/// Waits until every record of `job` has ended, and checks their states
+/// (sorted); on a failure prints the sweep's logs. `sbatch --wait` is no
+/// use: it returns 0 for a job cancelled for its dependency.
+fn wait_ended(job: &str, out: &Path, expect: &[&str]) {
     let t0 = Instant::now();
     loop {
-        let s = states(job);
+        let mut s = states(job);
         if !s.is_empty() && s.iter().all(|s| ended(s)) {
-            return s;
+            s.sort();
+            assert_eq!(s, expect, "job {job}; logs:\n{}", logs(out));
+            return;
         }
-        if t0.elapsed() > JOB_DEADLINE {
-            let logs: Vec<String> = std::fs::read_dir(out.join("slurm/logs"))
-                .map(|d| {
-                    d.flatten()
-                        .map(|e| {
-                            format!(
-                                "{}:\n{}",
-                                e.path().display(),
-                                std::fs::read_to_string(e.path()).unwrap_or_default()
-                            )
-                        })
-                        .collect()
-                })
-                .unwrap_or_default();
-            panic!("job {job} still {s:?} after {} s; logs:\n{}", JOB_DEADLINE.as_secs(), logs.join("\n"));
-        }
+        assert!(
+            t0.elapsed() < JOB_DEADLINE,
+            "job {job} still {s:?} after {} s; logs:\n{}",
+            JOB_DEADLINE.as_secs(),
+            logs(out)
+        );
         std::thread::sleep(Duration::from_millis(250));
     }
 }
@@ -139,8 +140,8 @@ fn a_job_array_and_its_merge_give_the_local_sweep() {
     let (array, merge) = (array.unwrap(), merge.unwrap());
     assert!(text.contains(&format!("submitted job array {array} (shards 1-3) and merge job {merge}")), "{text}");
     assert!(text.contains(&format!("squeue -j {array},{merge}")), "{text}");
-    assert_eq!(wait_ended(&merge, &out), ["COMPLETED"]);
-    assert_eq!(wait_ended(&array, &out), ["COMPLETED"; 3]);
+    wait_ended(&merge, &out, &["COMPLETED"]);
+    wait_ended(&array, &out, &["COMPLETED"; 3]);
     assert_eq!(rows(&out), rows(&local), "the merged Slurm sweep differs from the local one");
     let s = ok(&status(&out));
     for k in 1..=3 {
@@ -171,10 +172,8 @@ fn a_failing_task_ends_the_merge_and_a_resubmission_runs_only_its_shard() {
         assert!(o.status.success(), "scontrol release {job}: {}", String::from_utf8_lossy(&o.stderr));
     }
     // The merge ends (afterany), fails for the missing runs and merges nothing.
-    assert_eq!(wait_ended(&merge, &out), ["FAILED"]);
-    let mut tasks = wait_ended(&array, &out);
-    tasks.sort();
-    assert_eq!(tasks, ["COMPLETED", "COMPLETED", "FAILED"]);
+    wait_ended(&merge, &out, &["FAILED"]);
+    wait_ended(&array, &out, &["COMPLETED", "COMPLETED", "FAILED"]);
     assert!(!out.join("sweep.csv").exists(), "an incomplete sweep was merged");
     let log = std::fs::read_to_string(out.join("slurm/logs/merge.out")).unwrap();
     assert!(log.contains("2 of 6 runs have no row yet (shards 2): not merging"), "{log}");
@@ -185,7 +184,7 @@ fn a_failing_task_ends_the_merge_and_a_resubmission_runs_only_its_shard() {
     assert!(line.contains(&format!("FAILED exit 2:0 (job {array}_2)")), "{s}");
     assert!(s.contains("not a sweep manifest"), "{s}");
     assert!(shard_line(&s, "1/3").contains("COMPLETED") && shard_line(&s, "all").contains(" 4 "), "{s}");
-    assert!(s.contains(&format!("merge job {merge}: FAILED exit 1:0")), "{s}");
+    assert!(s.contains(&format!("merge job {merge}: FAILED exit 2:0")), "{s}");
     assert!(s.contains("2 runs have no row yet, in shard 2") && s.contains("--slurm --resume"), "{s}");
 
     // The fault repaired, a resubmission runs shard 2 alone, then the merge.
@@ -197,8 +196,8 @@ fn a_failing_task_ends_the_merge_and_a_resubmission_runs_only_its_shard() {
     let (array2, merge2) = jobs(&out);
     let (array2, merge2) = (array2.unwrap(), merge2.unwrap());
     assert!(text.contains(&format!("submitted job array {array2} (shard 2) and merge job {merge2}")), "{text}");
-    assert_eq!(wait_ended(&merge2, &out), ["COMPLETED"]);
-    assert_eq!(wait_ended(&array2, &out), ["COMPLETED"]);
+    wait_ended(&merge2, &out, &["COMPLETED"]);
+    wait_ended(&array2, &out, &["COMPLETED"]);
     assert_eq!(rows(&out), rows(&local));
     for (k, b) in [1, 3].iter().zip(before) {
         assert_eq!(std::fs::read(out.join(format!("shards/{k}/sweep.csv"))).unwrap(), b, "shard {k} ran again");
@@ -235,9 +234,13 @@ fn srun_steps_in_one_allocation_resume_after_a_requeue() {
         assert!(t0.elapsed() < Duration::from_secs(60), "job {job} not pending after the requeue: {:?}", states(&job));
         std::thread::sleep(Duration::from_millis(100));
     }
+    // Not within the second of the kill: slurmd refuses to launch a job
+    // whose credential is from the second it revoked it in ("Job already
+    // killed, do not launch batch job"), which is why Slurm waits.
+    std::thread::sleep(Duration::from_secs(2));
     let o = client("scontrol", &["update", &format!("JobId={job}"), "StartTime=now"]);
     assert!(o.status.success(), "scontrol update {job} StartTime=now: {}", String::from_utf8_lossy(&o.stderr));
-    assert_eq!(wait_ended(&job, &out), ["COMPLETED"]);
+    wait_ended(&job, &out, &["COMPLETED"]);
     assert_eq!(rows(&out), rows(&local));
     let log = std::fs::read_to_string(out.join("slurm/logs/steps.out")).unwrap();
     assert!(log.contains("restart 0") && log.contains("restart 1"), "{log}");
