@@ -176,7 +176,7 @@ fn a_failing_task_ends_the_merge_and_a_resubmission_runs_only_its_shard() {
     wait_ended(&array, &out, &["COMPLETED", "COMPLETED", "FAILED"]);
     assert!(!out.join("sweep.csv").exists(), "an incomplete sweep was merged");
     let log = std::fs::read_to_string(out.join("slurm/logs/merge.out")).unwrap();
-    assert!(log.contains("2 of 6 runs have no row yet (shards 2): not merging"), "{log}");
+    assert!(log.contains("2 of 6 runs have no row yet (shard 2): not merging"), "{log}");
     let log = std::fs::read_to_string(out.join("slurm/logs/shard-2.out")).unwrap();
     assert!(log.contains("not a sweep manifest"), "{log}");
     let s = ok(&status(&out));

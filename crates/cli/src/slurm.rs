@@ -941,7 +941,7 @@ pub fn run_status(args: &StatusArgs, out: &mut dyn Write) -> Result<()> {
             writeln!(out, "  {m} runs have no row yet, in {which}; run them with\n    {again}")?;
         }
         if args.complete {
-            bail!("{missing} of {} runs have no row yet (shards {}): not merging", standing.runs_total, ranges(&bad));
+            bail!("{missing} of {} runs have no row yet ({which}): not merging", standing.runs_total);
         }
     } else {
         writeln!(out, "  every run has a row")?;
@@ -956,6 +956,10 @@ fn slurm_states(rec: &Record, task_state: &mut [Option<String>]) -> Result<(Vec<
     let mut lines = Vec::new();
     let mut unknown = Vec::new();
     let mut active = false;
+    // The merge job (or the steps job) asking about itself is not a job
+    // that could still add rows.
+    let me = std::env::var("SLURM_JOB_ID").ok();
+    let other = |j: &JobState| me.as_deref() != Some(j.job.as_str());
     for s in &rec.submissions {
         if let Some(id) = &s.work_job {
             let states = show_job(id)?;
@@ -963,7 +967,7 @@ fn slurm_states(rec: &Record, task_state: &mut [Option<String>]) -> Result<(Vec<
                 unknown.push(id.clone());
             }
             for j in &states {
-                active |= !j.ended();
+                active |= !j.ended() && other(j);
                 match (s.mode, &j.array_task) {
                     (Mode::Array, Some(t)) => {
                         for k in array_tasks(t) {
@@ -989,7 +993,7 @@ fn slurm_states(rec: &Record, task_state: &mut [Option<String>]) -> Result<(Vec<
     if let Some(m) = rec.submissions.iter().rev().find_map(|s| s.merge_job.as_ref()) {
         match show_job(m)?.first() {
             Some(j) => {
-                active |= !j.ended();
+                active |= !j.ended() && other(j);
                 lines.push(format!("merge job {m}: {}", j.describe()))
             }
             None => unknown.push(m.clone()),
