@@ -49,6 +49,10 @@ fn dry_run_scripts_run_by_bash_give_the_local_sweep() {
     let g = small_grid(dir.path(), "small.toml");
     let local = dir.path().join("local");
     local_sweep(&g, &local);
+    // A local sweep's folder is not taken over.
+    let e = refused(&slurm(&g, &local, &["--resume", "--dry-run"]));
+    assert!(e.contains("not run with --slurm"), "{e}");
+    assert!(!local.join("slurm").exists());
     let out = dir.path().join("cluster");
     let text = ok(&slurm(&g, &out, &["--tasks", "3", "--dry-run", "--slurm-arg=--partition=short", "--formats", ""]));
     assert!(text.contains("6 runs in 3 shards (2 to 2 runs each), 1 CPU per task"), "{text}");

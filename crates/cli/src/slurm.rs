@@ -595,7 +595,6 @@ pub fn submit(args: &SweepArgs, grid_path: &Path, grid: &Grid, plan: &Plan, out:
         name: plan.name.clone(),
         tasks,
         cpus,
-
         extra: args.slurm_args.clone(),
         keep_runs: args.keep_runs,
         formats,
@@ -654,6 +653,13 @@ pub fn submit(args: &SweepArgs, grid_path: &Path, grid: &Grid, plan: &Plan, out:
         }
     }
     let merged = dir.join("sweep.json").exists();
+    if merged && rec_old.is_none() {
+        bail!(
+            "{} holds a sweep that was not run with --slurm (it has no slurm/sweep-slurm.json); \
+             choose another --out",
+            dir.display()
+        );
+    }
     if merged {
         let m = Manifest::read(&dir)?;
         if m.grid_hash != rec_new.grid_hash || m.base_hash != rec_new.base_hash {
