@@ -83,6 +83,10 @@ fn dry_run_scripts_run_by_bash_give_the_local_sweep() {
         let text = ok(&bash(&tasks, Some(k)));
         assert!(text.contains(&format!("pfric: shard {k}/3")) && text.contains("2 run now (0 failed)"), "{text}");
     }
+    // Every shard done, not merged: a resubmission is the merge alone.
+    let text = ok(&slurm(&g, &out, &["--resume", "--dry-run", "--srun-steps", "--formats", ""]));
+    assert!(text.contains("no shard to run: only the merge"), "{text}");
+    assert!(text.contains(&format!("    sbatch {}\n", merge.display())), "{text}");
     let text = ok(&bash(&merge, None));
     assert!(text.contains("every run has a row") && text.contains("6 rows from 3 folders"), "{text}");
     assert_eq!(rows(&out), rows(&local), "the merged cluster sweep differs from the local one");

@@ -675,6 +675,8 @@ pub fn submit(args: &SweepArgs, grid_path: &Path, grid: &Grid, plan: &Plan, out:
         );
     }
     let to_run = standing.incomplete();
+    // Every shard complete but not merged: the merge job alone, in either mode.
+    let mode = if to_run.is_empty() { Mode::Array } else { mode };
     writeln!(out, "pfric sweep {} --slurm  ->  {}", grid_path.display(), dir.display())?;
     writeln!(
         out,
