@@ -60,6 +60,21 @@ pub enum Default {
     Bool(bool),
 }
 
+/// When a key takes effect. A key given where it does not apply would be
+/// silently ignored, so reading refuses it and names the key that makes it
+/// apply (see [`from_flat`] for the one exception, a mode switched by `--set`).
+#[derive(Clone, Copy, Debug)]
+pub enum Applies {
+    /// Always.
+    Always,
+    /// Only when the key `.0` is one of `.1`.
+    When(&'static str, &'static [&'static str]),
+    /// Only when the key `.0` is none of `.1`.
+    Unless(&'static str, &'static [&'static str]),
+    /// Only when the key `.0` is given.
+    With(&'static str),
+}
+
 /// One key of a case file.
 #[derive(Clone, Copy, Debug)]
 pub struct KeySpec {
@@ -73,6 +88,32 @@ pub struct KeySpec {
     pub default: Default,
     /// What it means (one sentence; estimates say so).
     pub doc: &'static str,
+    /// When it takes effect.
+    pub applies: Applies,
+}
+
+impl KeySpec {
+    /// The key applies only when `key` is one of `values`.
+    pub const fn when(mut self, key: &'static str, values: &'static [&'static str]) -> Self {
+        self.applies = Applies::When(key, values);
+        self
+    }
+    /// The key applies only when `key` is none of `values`.
+    pub const fn unless(mut self, key: &'static str, values: &'static [&'static str]) -> Self {
+        self.applies = Applies::Unless(key, values);
+        self
+    }
+}
+
+/// Where a key's value came from, in the order they override each other.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Origin {
+    /// The registry's default.
+    Default,
+    /// The case file.
+    File,
+    /// A `--set` override (or a sweep axis, which is one).
+    Set,
 }
 
 /// A validated value.
@@ -98,6 +139,7 @@ pub struct Values {
     pub file: PathBuf,
     values: BTreeMap<&'static str, Value>,
     given: BTreeMap<&'static str, toml::Value>,
+    origins: BTreeMap<&'static str, Origin>,
 }
 
 impl Values {
@@ -154,6 +196,26 @@ impl Values {
     /// The keys as given, in the file's units (for records of a run).
     pub fn given(&self) -> &BTreeMap<&'static str, toml::Value> {
         &self.given
+    }
+    /// Where `path`'s value came from.
+    pub fn origin(&self, path: &str) -> Origin {
+        self.origins.get(path).copied().unwrap_or(Origin::Default)
+    }
+    /// Who to blame for `path`'s value in a message: the case file, or
+    /// `--set path=value` when the value came from the command line.
+    pub fn source_of(&self, path: &str) -> String {
+        match (self.origin(path), self.given.get(path)) {
+            (Origin::Set, Some(v)) => format!("--set {path}={}", set_text(v)),
+            _ => self.file.display().to_string(),
+        }
+    }
+}
+
+/// A value as `--set` would write it.
+fn set_text(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
     }
 }
 
@@ -220,9 +282,19 @@ fn accepted(kind: &Kind) -> String {
     }
 }
 
-/// Validates one given value against its spec.
-fn check(file: &Path, spec: &KeySpec, v: &toml::Value) -> Result<Value> {
-    let bad = |what: &dyn std::fmt::Display| anyhow!("{}: `{}` = {}: {what}", file.display(), spec.path, v);
+/// Validates one given value against its spec; `source` says where it came
+/// from (the case file, or the `--set` that overrode it).
+fn check(file: &Path, source: &Source, spec: &KeySpec, v: &toml::Value) -> Result<Value> {
+    let bad = |what: &dyn std::fmt::Display| match source {
+        Source::File => anyhow!("{}: `{}` = {}: {what}", file.display(), spec.path, v),
+        Source::Set { file_value } => {
+            let was = match file_value {
+                Some(f) => format!("instead of the {f} of {}", file.display()),
+                None => format!("on top of {}", file.display()),
+            };
+            anyhow!("--set {}={}: {what} (given {was})", spec.path, set_text(v))
+        }
+    };
     match spec.kind {
         Kind::Real { min, max, to_si } => {
             let x = match v {
@@ -230,7 +302,10 @@ fn check(file: &Path, spec: &KeySpec, v: &toml::Value) -> Result<Value> {
                 toml::Value::Integer(i) => *i as f64,
                 _ => return Err(bad(&format_args!("must be {} in {}", type_name(&spec.kind), spec.unit))),
             };
-            if !(x.is_finite() && x >= min && x <= max) {
+            if !x.is_finite() {
+                return Err(bad(&format_args!("not finite; {} {}", accepted(&spec.kind), spec.unit)));
+            }
+            if !(x >= min && x <= max) {
                 return Err(bad(&format_args!("out of range; {} {}", accepted(&spec.kind), spec.unit)));
             }
             Ok(Value::Real(x * to_si))
@@ -275,6 +350,15 @@ fn check(file: &Path, spec: &KeySpec, v: &toml::Value) -> Result<Value> {
     }
 }
 
+/// Where a given value came from, for [`check`]'s message.
+enum Source {
+    File,
+    /// A `--set`, with the file's value it replaced.
+    Set {
+        file_value: Option<toml::Value>,
+    },
+}
+
 /// Reads `file` against `registry`, with `overrides` (`path`, value text)
 /// applied on top, as `--set` does.
 pub fn read(registry: &'static [KeySpec], file: &Path, overrides: &[(String, String)]) -> Result<Values> {
@@ -283,30 +367,135 @@ pub fn read(registry: &'static [KeySpec], file: &Path, overrides: &[(String, Str
         toml::from_str(&text).map_err(|e| anyhow!("{}: {}", file.display(), e.to_string().trim_end()))?;
     let mut flat = Vec::new();
     flatten("", &table, &mut flat);
+    let mut flat: Vec<(String, toml::Value, Origin)> = flat.into_iter().map(|(p, v)| (p, v, Origin::File)).collect();
+    let mut replaced = BTreeMap::new();
     for (path, value) in overrides {
         let parsed = parse_set_value(value);
-        match flat.iter_mut().find(|(p, _)| p == path) {
-            Some(slot) => slot.1 = parsed,
-            None => flat.push((path.clone(), parsed)),
+        match flat.iter_mut().find(|(p, _, _)| p == path) {
+            Some(slot) => {
+                if slot.2 == Origin::File {
+                    replaced.insert(path.clone(), slot.1.clone());
+                }
+                slot.1 = parsed;
+                slot.2 = Origin::Set;
+            }
+            None => flat.push((path.clone(), parsed, Origin::Set)),
         }
     }
-    from_flat(registry, file, flat)
+    validate(registry, file, flat, &replaced)
 }
 
-/// Validates flattened `(path, value)` pairs.
+/// Validates flattened `(path, value)` pairs, all from `file`.
 pub fn from_flat(registry: &'static [KeySpec], file: &Path, flat: Vec<(String, toml::Value)>) -> Result<Values> {
+    let flat = flat.into_iter().map(|(p, v)| (p, v, Origin::File)).collect();
+    validate(registry, file, flat, &BTreeMap::new())
+}
+
+/// The text of a governing key's value, as the conditions of [`Applies`] name it.
+fn condition_text(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// A key given where it does not apply is an error, unless the key that
+/// governs it was switched at a later layer than the key was given: the
+/// case file's keys of one mode lie dormant when `--set` (or a sweep axis)
+/// switches the mode, so one case file serves both modes.
+fn check_applies(
+    registry: &'static [KeySpec],
+    file: &Path,
+    given: &BTreeMap<&'static str, toml::Value>,
+    origins: &BTreeMap<&'static str, Origin>,
+) -> Result<()> {
+    for spec in registry {
+        let Some(v) = given.get(spec.path) else { continue };
+        let governor = match spec.applies {
+            Applies::Always => continue,
+            Applies::When(k, _) | Applies::Unless(k, _) | Applies::With(k) => k,
+        };
+        let gspec = self::spec(registry, governor).expect("conditions name registry keys");
+        let gvalue = given.get(governor).cloned().or_else(|| default_toml(gspec));
+        let applies = match (spec.applies, &gvalue) {
+            (Applies::When(_, values), Some(g)) => values.contains(&condition_text(g).as_str()),
+            (Applies::When(..), None) => false,
+            (Applies::Unless(_, values), Some(g)) => !values.contains(&condition_text(g).as_str()),
+            (Applies::Unless(..), None) => true,
+            (Applies::With(_), _) => given.contains_key(governor),
+            (Applies::Always, _) => true,
+        };
+        let origin = origins.get(spec.path).copied().unwrap_or(Origin::Default);
+        let gorigin = origins.get(governor).copied().unwrap_or(Origin::Default);
+        if applies || gorigin > origin {
+            continue;
+        }
+        let whence = match origin {
+            Origin::Set => format!("--set {}={}", spec.path, set_text(v)),
+            _ => format!("{}: `{}` = {v}", file.display(), spec.path),
+        };
+        let now = match (&gvalue, gorigin) {
+            (None, _) => format!("`{governor}` is not given"),
+            (Some(g), Origin::Default) => format!("`{governor}` is {g}, its default"),
+            (Some(g), Origin::File) => format!("{} has `{governor}` = {g}", file.display()),
+            (Some(g), Origin::Set) => format!("--set {governor}={}", set_text(g)),
+        };
+        bail!("{whence}: does not apply: {} ({now}); remove it or set `{governor}`", applies_text(&spec.applies));
+    }
+    Ok(())
+}
+
+/// "used only with `key = ...`" for a condition.
+fn applies_text(a: &Applies) -> String {
+    let list = |values: &[&str]| values.iter().map(|v| format!("\"{v}\"")).collect::<Vec<_>>().join(" or ");
+    match a {
+        Applies::Always => "always used".into(),
+        Applies::When(k, values) => format!("used only with `{k}` = {}", list(values)),
+        Applies::Unless(k, values) => format!("not used with `{k}` = {}", list(values)),
+        Applies::With(k) => format!("used only with `{k}` given"),
+    }
+}
+
+/// A key's default as the TOML value a file would give.
+fn default_toml(spec: &KeySpec) -> Option<toml::Value> {
+    match spec.default {
+        Default::Real(x) => Some(toml::Value::Float(x)),
+        Default::Int(i) => Some(toml::Value::Integer(i)),
+        Default::Text(t) => Some(toml::Value::String(t.to_string())),
+        Default::Bool(b) => Some(toml::Value::Boolean(b)),
+        Default::Required | Default::None => None,
+    }
+}
+
+fn validate(
+    registry: &'static [KeySpec],
+    file: &Path,
+    flat: Vec<(String, toml::Value, Origin)>,
+    replaced: &BTreeMap<String, toml::Value>,
+) -> Result<Values> {
     let mut given = BTreeMap::new();
-    for (path, v) in flat {
+    let mut origins = BTreeMap::new();
+    for (path, v, origin) in flat {
         let Some(spec) = spec(registry, &path) else {
             let hint = nearest(registry, &path).map(|n| format!("; did you mean `{n}`?")).unwrap_or_default();
-            bail!("{}: unknown key `{path}`{hint} (see docs/case-reference.md)", file.display());
+            match origin {
+                Origin::Set => bail!("--set {path}: unknown key `{path}`{hint} (see docs/case-reference.md)"),
+                _ => bail!("{}: unknown key `{path}`{hint} (see docs/case-reference.md)", file.display()),
+            }
         };
         given.insert(spec.path, v);
+        origins.insert(spec.path, origin);
     }
     let mut values = BTreeMap::new();
     for spec in registry {
         let value = match given.get(spec.path) {
-            Some(v) => Some(check(file, spec, v)?),
+            Some(v) => {
+                let source = match origins.get(spec.path) {
+                    Some(Origin::Set) => Source::Set { file_value: replaced.get(spec.path).cloned() },
+                    _ => Source::File,
+                };
+                Some(check(file, &source, spec, v)?)
+            }
             None => match spec.default {
                 Default::Required => bail!(
                     "{}: `{}` is missing; it is required ({} {}: {})",
@@ -330,7 +519,8 @@ pub fn from_flat(registry: &'static [KeySpec], file: &Path, flat: Vec<(String, t
             values.insert(spec.path, v);
         }
     }
-    Ok(Values { file: file.to_path_buf(), values, given })
+    check_applies(registry, file, &given, &origins)?;
+    Ok(Values { file: file.to_path_buf(), values, given, origins })
 }
 
 fn default_text(spec: &KeySpec) -> String {
@@ -365,7 +555,14 @@ pub fn reference_markdown(title: &str, intro: &str, registry: &[KeySpec]) -> Str
             Kind::Text => "text".into(),
         };
         let key = spec.path.split_once('.').map_or(spec.path, |(_, k)| k);
-        let _ = writeln!(out, "| `{key}` | {} | {} | {acc} | {} |", spec.unit, default_text(spec), spec.doc);
+        let when = match spec.applies {
+            Applies::Always => String::new(),
+            a => {
+                let t = applies_text(&a);
+                format!(" {}{}.", t[..1].to_uppercase(), &t[1..])
+            }
+        };
+        let _ = writeln!(out, "| `{key}` | {} | {} | {acc} | {}{when} |", spec.unit, default_text(spec), spec.doc);
     }
     out
 }
@@ -381,6 +578,7 @@ mod tests {
             unit: "mm",
             default: Default::Required,
             doc: "a length",
+            applies: Applies::Always,
         },
         KeySpec {
             path: "a.n",
@@ -388,6 +586,7 @@ mod tests {
             unit: "-",
             default: Default::Int(3),
             doc: "a count",
+            applies: Applies::Always,
         },
         KeySpec {
             path: "b.mode",
@@ -395,8 +594,55 @@ mod tests {
             unit: "-",
             default: Default::Text("x"),
             doc: "a mode",
+            applies: Applies::Always,
         },
     ];
+
+    static CONDITIONAL: &[KeySpec] = &[
+        KeySpec {
+            path: "m.mode",
+            kind: Kind::Choice(&["x", "y"]),
+            unit: "-",
+            default: Default::Text("x"),
+            doc: "a mode",
+            applies: Applies::Always,
+        },
+        KeySpec {
+            path: "m.y_only",
+            kind: Kind::Real { min: 0.0, max: 1.0, to_si: 1.0 },
+            unit: "-",
+            default: Default::None,
+            doc: "used in mode y",
+            applies: Applies::When("m.mode", &["y"]),
+        },
+    ];
+
+    fn read_conditional(text: &str, sets: &[(&str, &str)]) -> Result<Values> {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("m.toml");
+        std::fs::write(&p, text).unwrap();
+        let sets: Vec<(String, String)> = sets.iter().map(|(a, b)| (a.to_string(), b.to_string())).collect();
+        read(CONDITIONAL, &p, &sets)
+    }
+
+    /// A key that does not apply is refused where it was given, naming the
+    /// key that governs it; a file's key of one mode lies dormant when a
+    /// `--set` switches the mode.
+    #[test]
+    fn keys_that_do_not_apply() {
+        let e = read_conditional("[m]\ny_only = 0.5\n", &[]).unwrap_err().to_string();
+        assert!(
+            e.contains("m.toml") && e.contains("`m.y_only`") && e.contains("`m.mode` is \"x\", its default"),
+            "{e}"
+        );
+        let e = read_conditional("[m]\nmode = \"x\"\n", &[("m.y_only", "0.5")]).unwrap_err().to_string();
+        assert!(e.starts_with("--set m.y_only=0.5: does not apply") && e.contains("m.toml has `m.mode`"), "{e}");
+        assert!(read_conditional("[m]\nmode = \"y\"\ny_only = 0.5\n", &[]).is_ok());
+        // Dormant: the file's y key under a --set that leaves mode y.
+        let v = read_conditional("[m]\nmode = \"y\"\ny_only = 0.5\n", &[("m.mode", "x")]).unwrap();
+        assert_eq!(v.origin("m.mode"), Origin::Set);
+        assert_eq!(v.origin("m.y_only"), Origin::File);
+    }
 
     fn read_str(text: &str, sets: &[(&str, &str)]) -> Result<Values> {
         let dir = tempfile::tempdir().unwrap();
@@ -429,5 +675,10 @@ mod tests {
         assert!(e.contains("b.mode") && e.contains("one of x, y"), "{e}");
         let e = read_str("[a]\nlength_mm = 2\n", &[("a.n", "1.5")]).unwrap_err().to_string();
         assert!(e.contains("a.n") && e.contains("whole number"), "{e}");
+        // A --set is blamed on the --set, with the file's value it replaced.
+        let e = read_str("[a]\nlength_mm = 2\n", &[("a.length_mm", "20")]).unwrap_err().to_string();
+        assert!(e.starts_with("--set a.length_mm=20: out of range") && e.contains("instead of the 2 of"), "{e}");
+        let e = read_str("[a]\nlength_mm = inf\n", &[]).unwrap_err().to_string();
+        assert!(e.contains("`a.length_mm` = inf: not finite"), "{e}");
     }
 }
