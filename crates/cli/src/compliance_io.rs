@@ -204,6 +204,19 @@ pub fn parse_dense_matrix(text: &str, name: &str, unit: ComplianceUnit) -> Resul
     matrix_from_lines(name, body.into_iter(), unit, None)
 }
 
+/// The 1-based line of a `[matrix <unit>]` line that names a unit, if any.
+pub fn matrix_unit_line(text: &str) -> Option<usize> {
+    text.lines()
+        .position(|l| {
+            let t = l.trim();
+            t.strip_prefix('[').and_then(|r| r.strip_suffix(']')).is_some_and(|inner| {
+                let mut parts = inner.split_whitespace();
+                parts.next().is_some_and(|w| w.eq_ignore_ascii_case("matrix")) && parts.next().is_some()
+            })
+        })
+        .map(|i| i + 1)
+}
+
 enum Section {
     Nodes,
     Matrix(ComplianceUnit),
@@ -374,6 +387,62 @@ pub fn parse_matrix_market(text: &str, name: &str, unit: ComplianceUnit) -> Resu
         }
     }
     Ok(DenseMatrix { n, values })
+}
+
+/// Largest asymmetry a compliance matrix may have, as a fraction of its
+/// largest diagonal entry: `|G_ij - G_ji| <= SYMMETRY_TOLERANCE max_k G_kk`.
+/// A condensed FE compliance is symmetric (Maxwell-Betti reciprocity); an FE
+/// export rounds each entry to its printed digits (six significant digits
+/// round by at most 5e-7 of the entry), so 1e-5 of the largest entry passes
+/// any faithful export and stops a transposed block or a wrong row.
+pub const SYMMETRY_TOLERANCE: f64 = 1e-5;
+
+/// Checks that a compliance matrix is one: symmetric to
+/// [`SYMMETRY_TOLERANCE`], with a positive diagonal (a node moves the way its
+/// own force pushes it) and positive definite (every load does positive
+/// work; an indefinite matrix makes the coupled film-skirt system gain
+/// energy). Names `name` and the first offending entry, 1-based.
+pub fn check_compliance(m: &DenseMatrix, name: &str) -> Result<()> {
+    let n = m.n;
+    let g = |i: usize, j: usize| m.values[i * n + j];
+    if let Some(i) = (0..n).find(|&i| !(g(i, i) > 0.0)) {
+        bail!(
+            "{name}: entry ({0}, {0}) = {1:e} m/N: a diagonal entry must be positive (node {0} moves the way its \
+             own force pushes it)",
+            i + 1,
+            g(i, i)
+        );
+    }
+    let largest = (0..n).map(|i| g(i, i)).fold(0.0, f64::max);
+    let tol = SYMMETRY_TOLERANCE * largest;
+    for i in 0..n {
+        for j in 0..i {
+            if (g(i, j) - g(j, i)).abs() > tol {
+                bail!(
+                    "{name}: entry ({}, {}) = {:e} m/N differs from entry ({}, {}) = {:e} m/N by more than {:e} of \
+                     the largest diagonal entry ({largest:e} m/N); a compliance is symmetric (reciprocity)",
+                    i + 1,
+                    j + 1,
+                    g(i, j),
+                    j + 1,
+                    i + 1,
+                    g(j, i),
+                    SYMMETRY_TOLERANCE
+                );
+            }
+        }
+    }
+    let sym = faer::Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (g(i, j) + g(j, i)));
+    if let Err(faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index }) = sym.llt(faer::Side::Lower) {
+        bail!(
+            "{name}: not positive definite: the Cholesky factorisation fails at row {} (the leading {} x {} block \
+             has a load that does no positive work); check the export's rows and units",
+            index + 1,
+            index + 1,
+            index + 1
+        );
+    }
+    Ok(())
 }
 
 /// Pairs a node table with a matrix, checking their sizes.

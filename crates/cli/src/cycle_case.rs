@@ -6,7 +6,7 @@
 use anyhow::{bail, Context, Result};
 
 use pfric_contact::{GreenwoodTripp, Material, Roughness};
-use pfric_dynamics::compliance::{ComplianceMatrix, EdgeSupport, SkirtGrid, SkirtShell};
+use pfric_dynamics::compliance::{ComplianceMatrix, EdgeSupport, SkirtGrid, SkirtShell, MAX_DENSE_NODES};
 use pfric_dynamics::cycle::{
     ContactSettings, Coupling, CycleOptions, EngineCase, FilmSettings, FilmStorage, Texture, Thermal, Viscosity,
 };
@@ -20,10 +20,10 @@ use pfric_reynolds::waviness::WaveProfile;
 use pfric_reynolds::Cavitation;
 
 use crate::compliance_io::{
-    combine, parse_compliance_csv, parse_dense_matrix, parse_matrix_market, parse_node_table, ComplianceUnit,
-    FeCompliance,
+    check_compliance, combine, matrix_unit_line, parse_compliance_csv, parse_dense_matrix, parse_matrix_market,
+    parse_node_table, ComplianceUnit, FeCompliance,
 };
-use crate::keys::{Default as D, KeySpec, Kind, Values};
+use crate::keys::{Applies, Default as D, KeySpec, Kind, Values};
 
 const MM: f64 = 1e-3;
 const UM: f64 = 1e-6;
@@ -38,32 +38,32 @@ const fn real(
     default: D,
     doc: &'static str,
 ) -> KeySpec {
-    KeySpec { path, kind: Kind::Real { min, max, to_si }, unit, default, doc }
+    KeySpec { path, kind: Kind::Real { min, max, to_si }, unit, default, doc, applies: Applies::Always }
 }
 
 /// Every key of an engine case file.
 pub static KEYS: &[KeySpec] = &[
-    KeySpec { path: "case.name", kind: Kind::Text, unit: "-", default: D::None, doc: "Name of the case (default: the file name); names the output folder." },
+    KeySpec { path: "case.name", kind: Kind::Text, unit: "-", default: D::None, doc: "Name of the case (default: the file name); names the output folder.", applies: Applies::Always },
     real("engine.bore_mm", 20.0, 2000.0, MM, "mm", D::Required, "Cylinder bore."),
     real("engine.stroke_mm", 10.0, 3000.0, MM, "mm", D::Required, "Stroke (twice the crank radius)."),
     real("engine.rod_length_mm", 20.0, 10000.0, MM, "mm", D::Required, "Connecting-rod length, pin to crank pin."),
     real("engine.speed_rpm", 10.0, 30000.0, 1.0, "rpm", D::Required, "Crank speed."),
     real("engine.pin_offset_mm", -50.0, 50.0, MM, "mm", D::Real(0.0), "Pin offset from the bore axis toward the major-thrust side."),
-    KeySpec { path: "gas.source", kind: Kind::Choice(&["wiebe", "table"]), unit: "-", default: D::Text("wiebe"), doc: "Cylinder pressure: the built-in single-zone Wiebe cycle or a table." },
-    KeySpec { path: "gas.table", kind: Kind::Path, unit: "-", default: D::None, doc: "CSV of `ca_deg,pressure_bar` over 0..720 deg (360 = firing TDC), for `source = \"table\"`." },
-    KeySpec { path: "gas.table_pressure", kind: Kind::Choice(&["absolute", "gauge"]), unit: "-", default: D::Text("absolute"), doc: "Whether the table's pressures are absolute or gauge against the crankcase." },
+    KeySpec { path: "gas.source", kind: Kind::Choice(&["wiebe", "table"]), unit: "-", default: D::Text("wiebe"), doc: "Cylinder pressure: the built-in single-zone Wiebe cycle or a table.", applies: Applies::Always },
+    KeySpec { path: "gas.table", kind: Kind::Path, unit: "-", default: D::None, doc: "CSV of `ca_deg,pressure_bar` over the 720-deg cycle (360 = firing TDC), increasing, with rows at most 30 deg apart round the cycle (the wrap from the last row to the first + 720 counts: a table of half the cycle is refused). Pressures above 0 and at most 500 bar absolute: peak firing pressures reach about 250 bar in heavy-duty diesels, so 500 bar holds any engine and still stops a unit slip (kPa written as bar).", applies: Applies::When("gas.source", &["table"]) },
+    KeySpec { path: "gas.table_pressure", kind: Kind::Choice(&["absolute", "gauge"]), unit: "-", default: D::Text("absolute"), doc: "Whether the table's pressures are absolute or gauge against the crankcase.", applies: Applies::When("gas.source", &["table"]) },
     real("gas.crankcase_bar", 0.5, 5.0, BAR, "bar", D::Real(1.01325), "Crankcase pressure (absolute)."),
     real("gas.compression_ratio", 4.0, 30.0, 1.0, "-", D::Real(11.0), "Geometric compression ratio (Wiebe cycle)."),
-    real("gas.intake_bar", 0.3, 10.0, BAR, "bar", D::Real(2.4), "Intake manifold (boost) pressure, absolute (Wiebe cycle)."),
-    real("gas.intake_temp_c", -40.0, 200.0, 1.0, "C", D::Real(53.85), "Intake manifold temperature (Wiebe cycle)."),
-    real("gas.exhaust_bar", 0.5, 10.0, BAR, "bar", D::Real(2.1), "Exhaust back pressure, absolute (Wiebe cycle)."),
-    real("gas.heat_release_kj", 0.0, 1000.0, 1e3, "kJ", D::Real(9.9), "Heat released per cycle (Wiebe cycle)."),
-    real("gas.burn_start_deg", 300.0, 400.0, 1.0, "deg", D::Real(340.0), "Crank angle of the start of combustion."),
-    real("gas.burn_duration_deg", 5.0, 150.0, 1.0, "deg", D::Real(45.0), "Combustion duration."),
-    real("gas.wiebe_a", 1.0, 10.0, 1.0, "-", D::Real(5.0), "Wiebe efficiency parameter a."),
-    real("gas.wiebe_m", 0.0, 5.0, 1.0, "-", D::Real(2.0), "Wiebe form factor m."),
-    real("gas.n_compression", 1.0, 1.7, 1.0, "-", D::Real(1.35), "Polytropic exponent of compression."),
-    real("gas.n_expansion", 1.0, 1.7, 1.0, "-", D::Real(1.30), "Polytropic exponent of expansion."),
+    real("gas.intake_bar", 0.3, 10.0, BAR, "bar", D::Real(2.4), "Intake manifold (boost) pressure, absolute (Wiebe cycle).").when("gas.source", &["wiebe"]),
+    real("gas.intake_temp_c", -40.0, 200.0, 1.0, "C", D::Real(53.85), "Intake manifold temperature (Wiebe cycle).").when("gas.source", &["wiebe"]),
+    real("gas.exhaust_bar", 0.5, 10.0, BAR, "bar", D::Real(2.1), "Exhaust back pressure, absolute (Wiebe cycle).").when("gas.source", &["wiebe"]),
+    real("gas.heat_release_kj", 0.0, 1000.0, 1e3, "kJ", D::Real(9.9), "Heat released per cycle (Wiebe cycle).").when("gas.source", &["wiebe"]),
+    real("gas.burn_start_deg", 300.0, 400.0, 1.0, "deg", D::Real(340.0), "Crank angle of the start of combustion.").when("gas.source", &["wiebe"]),
+    real("gas.burn_duration_deg", 5.0, 150.0, 1.0, "deg", D::Real(45.0), "Combustion duration.").when("gas.source", &["wiebe"]),
+    real("gas.wiebe_a", 1.0, 10.0, 1.0, "-", D::Real(5.0), "Wiebe efficiency parameter a.").when("gas.source", &["wiebe"]),
+    real("gas.wiebe_m", 0.0, 5.0, 1.0, "-", D::Real(2.0), "Wiebe form factor m.").when("gas.source", &["wiebe"]),
+    real("gas.n_compression", 1.0, 1.7, 1.0, "-", D::Real(1.35), "Polytropic exponent of compression.").when("gas.source", &["wiebe"]),
+    real("gas.n_expansion", 1.0, 1.7, 1.0, "-", D::Real(1.30), "Polytropic exponent of expansion.").when("gas.source", &["wiebe"]),
     real("piston.mass_kg", 0.01, 1000.0, 1.0, "kg", D::Required, "Piston mass without pin."),
     real("piston.pin_mass_kg", 0.0, 1000.0, 1.0, "kg", D::Required, "Piston pin mass."),
     real("piston.inertia_kg_m2", 1e-7, 100.0, 1.0, "kg m^2", D::Required, "Piston rotational inertia about its centre of gravity (axis along the pin)."),
@@ -74,80 +74,107 @@ pub static KEYS: &[KeySpec] = &[
     real("skirt.arc_deg", 5.0, 170.0, 1.0f64 * std::f64::consts::PI / 180.0, "deg", D::Required, "Angular width of each skirt side at 100 % size."),
     real("skirt.size_percent", 30.0, 150.0, 0.01, "%", D::Real(100.0), "Skirt size: scales length and arc together (thesis Section 4.7)."),
     real("skirt.clearance_um", -200.0, 1000.0, UM, "um", D::Required, "Radial cold clearance (negative: interference fit)."),
-    KeySpec { path: "skirt.profile", kind: Kind::Choice(&["power", "table"]), unit: "-", default: D::Text("power"), doc: "Barrel profile: `drop |z - z_c|^n` or a table." },
-    real("skirt.profile_exponent", 0.0, 20.0, 1.0, "-", D::Real(2.0), "Exponent n of the power profile (2 parabolic ... 8 flat)."),
-    real("skirt.profile_drop_um", 0.0, 1000.0, UM, "um", D::Real(30.0), "Profile drop at the skirt end farther from the crown."),
-    real("skirt.crown_fraction", 0.0, 1.0, 1.0, "-", D::Real(0.5), "Crown position as a fraction of skirt length from the top."),
-    KeySpec { path: "skirt.profile_table", kind: Kind::Path, unit: "-", default: D::None, doc: "CSV of `fraction,drop_um` (fraction of skirt length from the top, 0..1), for `profile = \"table\"`." },
+    KeySpec { path: "skirt.profile", kind: Kind::Choice(&["power", "table"]), unit: "-", default: D::Text("power"), doc: "Barrel profile: `drop |z - z_c|^n` or a table.", applies: Applies::Always },
+    real("skirt.profile_exponent", 0.0, 20.0, 1.0, "-", D::Real(2.0), "Exponent n of the power profile (2 parabolic ... 8 flat).").when("skirt.profile", &["power"]),
+    real("skirt.profile_drop_um", 0.0, 1000.0, UM, "um", D::Real(30.0), "Profile drop at the skirt end farther from the crown.").when("skirt.profile", &["power"]),
+    real("skirt.crown_fraction", 0.0, 1.0, 1.0, "-", D::Real(0.5), "Crown position as a fraction of skirt length from the top.").when("skirt.profile", &["power"]),
+    KeySpec { path: "skirt.profile_table", kind: Kind::Path, unit: "-", default: D::None, doc: "CSV of `fraction,drop_um` (fraction of skirt length from the top, 0..1; drop inward from the widest point, 0 to 1000 um, the limit of `profile_drop_um`).", applies: Applies::When("skirt.profile", &["table"]) },
     real("skirt.ovality_um", 0.0, 2000.0, UM, "um", D::Real(0.0), "Diametral ovality (narrower across the pin)."),
     real("skirt.ovality_percent", 0.0, 300.0, 0.01, "%", D::Real(100.0), "Scales the ovality (thesis Section 4.6 sweeps it)."),
     real("skirt.waviness_um", 0.0, 100.0, UM, "um", D::Real(0.0), "Machining waviness amplitude (crest above the mean line)."),
     real("skirt.waviness_wavelength_mm", 0.01, 10.0, MM, "mm", D::Real(0.25), "Waviness wavelength (groove pitch)."),
-    KeySpec { path: "skirt.waviness_profile", kind: Kind::Choice(&["sawtooth", "sinusoid"]), unit: "-", default: D::Text("sawtooth"), doc: "Groove shape." },
+    KeySpec { path: "skirt.waviness_profile", kind: Kind::Choice(&["sawtooth", "sinusoid"]), unit: "-", default: D::Text("sawtooth"), doc: "Groove shape.", applies: Applies::Always },
     real("skirt.roughness_um", 0.0, 20.0, UM, "um", D::Real(0.2), "Composite RMS roughness of skirt and liner."),
     real("skirt.peklenik", 1.0 / 9.0, 9.0, 1.0, "-", D::Real(1.0), "Peklenik number of the roughness."),
     real("skirt.youngs_gpa", 1.0, 500.0, 1e9, "GPa", D::Real(72.0), "Skirt material Young's modulus (contact)."),
     real("skirt.poisson", 0.0, 0.5, 1.0, "-", D::Real(0.33), "Skirt material Poisson ratio."),
     real("liner.youngs_gpa", 1.0, 500.0, 1e9, "GPa", D::Real(110.0), "Liner Young's modulus (contact)."),
     real("liner.poisson", 0.0, 0.5, 1.0, "-", D::Real(0.28), "Liner Poisson ratio."),
-    real("liner.t_top_c", -40.0, 400.0, 1.0, "C", D::Required, "Liner temperature at its top (Woschni square-root law, App. B)."),
-    real("liner.t_bottom_c", -40.0, 400.0, 1.0, "C", D::Required, "Liner temperature at its bottom."),
+    real("liner.t_top_c", -40.0, 400.0, 1.0, "C", D::Required, "Liner temperature at its top (Woschni square-root law, App. B). The oil takes the liner's temperature: with an oil from the library or `custom`, -40 to 250 C, the range its viscosity law is taken to hold over (SAE J300's coldest test to about the flash point of engine oils, ASTM D92)."),
+    real("liner.t_bottom_c", -40.0, 400.0, 1.0, "C", D::Required, "Liner temperature at its bottom (the same oil limit as `t_top_c`)."),
     real("liner.length_mm", 10.0, 5000.0, MM, "mm", D::Required, "Liner length for the temperature law."),
     real("liner.ring_top_land_mm", 0.0, 500.0, MM, "mm", D::Required, "Distance from the liner top to the skirt top with the piston at TDC (RTL)."),
-    KeySpec { path: "oil.grade", kind: Kind::Text, unit: "-", default: D::Text("SAE-40"), doc: "Oil from the library (`pfric oil list`); `constant` with `viscosity_mpa_s`; or `custom` with the Vogel constants." },
-    real("oil.viscosity_mpa_s", 0.01, 10000.0, 1e-3, "mPa s", D::None, "Constant dynamic viscosity, for `grade = \"constant\"`."),
-    real("oil.vogel_k_cst", 1e-6, 100.0, 1.0, "cSt", D::None, "Vogel k of a `custom` oil: nu = k exp(theta1 / (theta2 + T))."),
-    real("oil.vogel_theta1_c", 1.0, 1e5, 1.0, "C", D::None, "Vogel theta1 of a `custom` oil."),
-    real("oil.vogel_theta2_c", -200.0, 1e4, 1.0, "C", D::None, "Vogel theta2 of a `custom` oil."),
-    real("oil.density_kg_m3", 500.0, 1500.0, 1.0, "kg/m^3", D::Real(850.0), "Density of a `custom` or `constant` oil."),
-    real("oil.film_um", 0.0, 10000.0, UM, "um", D::Real(50.0), "Oil layer on the liner feeding the skirt's leading edge (0: dry)."),
-    KeySpec { path: "oil.flooded", kind: Kind::Bool, unit: "-", default: D::Bool(false), doc: "Ignore `film_um` and flood the skirt." },
-    KeySpec { path: "oil.per_node", kind: Kind::Bool, unit: "-", default: D::Bool(false), doc: "Viscosity at each node's liner temperature instead of the skirt mid-point." },
-    real("oil.cross_m", 0.1, 3.0, 1.0, "-", D::Real(1.0), "Cross exponent m of multigrade shear thinning."),
-    KeySpec { path: "contact.model", kind: Kind::Choice(&["greenwood-tripp", "none"]), unit: "-", default: D::Text("greenwood-tripp"), doc: "Asperity (and wavy-crest) contact." },
-    real("contact.eta_beta_sigma", 1e-4, 1.0, 1.0, "-", D::Real(0.04), "Roughness parameter eta beta sigma."),
-    real("contact.sigma_over_beta", 1e-6, 0.1, 1.0, "-", D::Real(0.001), "Roughness parameter sigma / beta."),
-    real("contact.boundary_friction", 0.0, 1.0, 1.0, "-", D::Real(0.1), "Boundary friction coefficient."),
-    KeySpec { path: "compliance.model", kind: Kind::Choice(&["built-in", "file", "rigid"]), unit: "-", default: D::Text("built-in"), doc: "Skirt compliance: the built-in shell model, condensed-FE files, or a rigid skirt." },
-    KeySpec { path: "compliance.thrust_file", kind: Kind::Path, unit: "-", default: D::None, doc: "FE compliance of the thrust side: one `.csv` with `[nodes]` (z_mm,s_mm) and `[matrix m/N|mm/N|um/N]` blocks, or a bare matrix (`.csv` rows or `.mtx` MatrixMarket) with `nodes_file` and `file_unit`." },
-    KeySpec { path: "compliance.antithrust_file", kind: Kind::Path, unit: "-", default: D::None, doc: "FE compliance of the anti-thrust side (default: the thrust side's)." },
-    KeySpec { path: "compliance.nodes_file", kind: Kind::Path, unit: "-", default: D::None, doc: "Node table (z_mm,s_mm; s from the side's centre line) for a bare compliance matrix." },
-    KeySpec { path: "compliance.file_unit", kind: Kind::Choice(&["m/N", "mm/N", "um/N"]), unit: "-", default: D::Text("m/N"), doc: "Unit of a bare compliance matrix (force-based: displacement per nodal force)." },
-    real("compliance.thickness_mm", 0.5, 100.0, MM, "mm", D::Real(5.0), "Skirt wall thickness (built-in model)."),
-    real("compliance.youngs_gpa", 1.0, 500.0, 1e9, "GPa", D::Real(72.0), "Skirt Young's modulus (built-in model)."),
-    real("compliance.poisson", 0.0, 0.5, 1.0, "-", D::Real(0.33), "Skirt Poisson ratio (built-in model)."),
-    KeySpec { path: "compliance.side_support", kind: Kind::Choice(&["simply-supported", "clamped"]), unit: "-", default: D::Text("simply-supported"), doc: "How the pin bosses hold the skirt's side edges." },
-    KeySpec { path: "compliance.coupling", kind: Kind::Choice(&["newton", "fixed-point"]), unit: "-", default: D::Text("newton"), doc: "Deformation coupling: `newton` (Ch. 5's combined system, Newton's method with the film's and the contact's linearisation) or `fixed-point` (the legacy relaxed iteration; fails to converge where the skirt presses on the liner)." },
-    real("compliance.relaxation", 0.01, 1.0, 1.0, "-", D::Real(0.5), "Initial relaxation of the fixed-point coupling (then adapted by Aitken's rule)."),
-    KeySpec { path: "compliance.elastic_squeeze", kind: Kind::Bool, unit: "-", default: D::Bool(true), doc: "The film feels the rate of the skirt's elastic deformation as well as the rigid motion's (MODEL.md Section 4). Needs `film.storage = \"transient\"` and `compliance.coupling = \"newton\"`; `false` is the quasi-static deformation." },
-    real("compliance.tolerance_um", 1e-6, 10.0, UM, "um", D::Real(0.01), "Largest change of the elastic gap accepted as converged."),
-    KeySpec { path: "compliance.max_iterations", kind: Kind::Int { min: 1, max: 10000 }, unit: "-", default: D::Int(200), doc: "Coupling iterations per evaluation." },
-    KeySpec { path: "thermal.enabled", kind: Kind::Bool, unit: "-", default: D::Bool(false), doc: "Thermal growth of skirt and liner (off in the thesis baseline)." },
-    real("thermal.alpha_skirt_per_k", 0.0, 1e-4, 1.0, "1/K", D::Real(2.1e-5), "Skirt expansion coefficient (aluminium 2.1e-5)."),
-    real("thermal.alpha_liner_per_k", 0.0, 1e-4, 1.0, "1/K", D::Real(1.1e-5), "Liner expansion coefficient (cast iron 1.1e-5)."),
-    real("thermal.reference_c", -40.0, 100.0, 1.0, "C", D::Real(20.0), "Temperature of the cold (as-machined) clearance and profile."),
-    real("thermal.skirt_top_c", -40.0, 500.0, 1.0, "C", D::Real(200.0), "Skirt temperature at its top (ESTIMATE by default)."),
-    real("thermal.skirt_bottom_c", -40.0, 500.0, 1.0, "C", D::Real(150.0), "Skirt temperature at its bottom (ESTIMATE by default)."),
-    KeySpec { path: "film.axial_nodes", kind: Kind::Int { min: 3, max: 400 }, unit: "-", default: D::Int(20), doc: "Film nodes along the skirt, per side." },
-    KeySpec { path: "film.circumferential_nodes", kind: Kind::Int { min: 3, max: 400 }, unit: "-", default: D::Int(10), doc: "Film nodes across each side." },
-    KeySpec { path: "film.cavitation", kind: Kind::Choice(&["jfo", "reynolds", "half-sommerfeld", "none"]), unit: "-", default: D::Text("jfo"), doc: "Cavitation model." },
+    KeySpec { path: "oil.grade", kind: Kind::Text, unit: "-", default: D::Text("SAE-40"), doc: "Oil from the library (`pfric oil list`); `constant` with `viscosity_mpa_s`; or `custom` with the Vogel constants.", applies: Applies::Always },
+    real("oil.viscosity_mpa_s", 0.01, 10000.0, 1e-3, "mPa s", D::None, "Constant dynamic viscosity, for `grade = \"constant\"`.").when("oil.grade", &["constant"]),
+    real("oil.vogel_k_cst", 1e-6, 100.0, 1.0, "cSt", D::None, "Vogel k of a `custom` oil: nu = k exp(theta1 / (theta2 + T)).").when("oil.grade", &["custom"]),
+    real("oil.vogel_theta1_c", 1.0, 1e5, 1.0, "C", D::None, "Vogel theta1 of a `custom` oil.").when("oil.grade", &["custom"]),
+    real("oil.vogel_theta2_c", -200.0, 1e4, 1.0, "C", D::None, "Vogel theta2 of a `custom` oil.").when("oil.grade", &["custom"]),
+    real("oil.density_kg_m3", 500.0, 1500.0, 1.0, "kg/m^3", D::Real(850.0), "Density of a `custom` or `constant` oil.").when("oil.grade", &["custom", "constant"]),
+    real("oil.film_um", 0.0, 10000.0, UM, "um", D::Real(50.0), "Oil layer on the liner feeding the skirt's leading edge (0: dry).").when("oil.flooded", &["false"]),
+    KeySpec { path: "oil.flooded", kind: Kind::Bool, unit: "-", default: D::Bool(false), doc: "Ignore `film_um` and flood the skirt.", applies: Applies::Always },
+    KeySpec { path: "oil.per_node", kind: Kind::Bool, unit: "-", default: D::Bool(false), doc: "Viscosity at each node's liner temperature instead of the skirt mid-point.", applies: Applies::Unless("oil.grade", &["constant"]) },
+    real("oil.cross_m", 0.1, 3.0, 1.0, "-", D::Real(1.0), "Cross exponent m of multigrade shear thinning.").unless("oil.grade", &["constant", "custom"]),
+    KeySpec { path: "contact.model", kind: Kind::Choice(&["greenwood-tripp", "none"]), unit: "-", default: D::Text("greenwood-tripp"), doc: "Asperity (and wavy-crest) contact.", applies: Applies::Always },
+    real("contact.eta_beta_sigma", 1e-4, 1.0, 1.0, "-", D::Real(0.04), "Roughness parameter eta beta sigma.").when("contact.model", &["greenwood-tripp"]),
+    real("contact.sigma_over_beta", 1e-6, 0.1, 1.0, "-", D::Real(0.001), "Roughness parameter sigma / beta.").when("contact.model", &["greenwood-tripp"]),
+    real("contact.boundary_friction", 0.0, 1.0, 1.0, "-", D::Real(0.1), "Boundary friction coefficient.").when("contact.model", &["greenwood-tripp"]),
+    KeySpec { path: "compliance.model", kind: Kind::Choice(&["built-in", "file", "rigid"]), unit: "-", default: D::Text("built-in"), doc: "Skirt compliance: the built-in shell model, condensed-FE files, or a rigid skirt.", applies: Applies::Always },
+    KeySpec { path: "compliance.thrust_file", kind: Kind::Path, unit: "-", default: D::None, doc: "FE compliance of the thrust side: one `.csv` with `[nodes]` (z_mm,s_mm) and `[matrix m/N|mm/N|um/N]` blocks, or a bare matrix (`.csv` rows or `.mtx` MatrixMarket) with `nodes_file` and `file_unit`. The matrix must be a compliance: a positive diagonal, symmetric to 1e-5 of its largest diagonal entry (reciprocity; a six-digit export rounds by 5e-7) and positive definite; the first entry that is not is named.", applies: Applies::When("compliance.model", &["file"]) },
+    KeySpec { path: "compliance.antithrust_file", kind: Kind::Path, unit: "-", default: D::None, doc: "FE compliance of the anti-thrust side (default: the thrust side's).", applies: Applies::When("compliance.model", &["file"]) },
+    KeySpec { path: "compliance.nodes_file", kind: Kind::Path, unit: "-", default: D::None, doc: "Node table (z_mm,s_mm; s from the side's centre line) for a bare compliance matrix.", applies: Applies::When("compliance.model", &["file"]) },
+    KeySpec { path: "compliance.file_unit", kind: Kind::Choice(&["m/N", "mm/N", "um/N"]), unit: "-", default: D::Text("m/N"), doc: "Unit of a bare compliance matrix (force-based: displacement per nodal force).", applies: Applies::With("compliance.nodes_file") },
+    real("compliance.thickness_mm", 0.5, 100.0, MM, "mm", D::Real(5.0), "Skirt wall thickness (built-in model).").when("compliance.model", &["built-in"]),
+    real("compliance.youngs_gpa", 1.0, 500.0, 1e9, "GPa", D::Real(72.0), "Skirt Young's modulus (built-in model).").when("compliance.model", &["built-in"]),
+    real("compliance.poisson", 0.0, 0.5, 1.0, "-", D::Real(0.33), "Skirt Poisson ratio (built-in model).").when("compliance.model", &["built-in"]),
+    KeySpec { path: "compliance.side_support", kind: Kind::Choice(&["simply-supported", "clamped"]), unit: "-", default: D::Text("simply-supported"), doc: "How the pin bosses hold the skirt's side edges.", applies: Applies::When("compliance.model", &["built-in"]) },
+    KeySpec { path: "compliance.coupling", kind: Kind::Choice(&["newton", "fixed-point"]), unit: "-", default: D::Text("newton"), doc: "Deformation coupling: `newton` (Ch. 5's combined system, Newton's method with the film's and the contact's linearisation) or `fixed-point` (the legacy relaxed iteration; fails to converge where the skirt presses on the liner).", applies: Applies::Unless("compliance.model", &["rigid"]) },
+    real("compliance.relaxation", 0.01, 1.0, 1.0, "-", D::Real(0.5), "Initial relaxation of the fixed-point coupling (then adapted by Aitken's rule).").when("compliance.coupling", &["fixed-point"]),
+    KeySpec { path: "compliance.elastic_squeeze", kind: Kind::Bool, unit: "-", default: D::Bool(true), doc: "The film feels the rate of the skirt's elastic deformation as well as the rigid motion's (MODEL.md Section 4). Needs `film.storage = \"transient\"` and `compliance.coupling = \"newton\"`; `false` is the quasi-static deformation.", applies: Applies::Unless("compliance.model", &["rigid"]) },
+    real("compliance.tolerance_um", 1e-6, 10.0, UM, "um", D::Real(0.01), "Largest change of the elastic gap accepted as converged.").unless("compliance.model", &["rigid"]),
+    KeySpec { path: "compliance.max_iterations", kind: Kind::Int { min: 1, max: 10000 }, unit: "-", default: D::Int(200), doc: "Coupling iterations per evaluation.", applies: Applies::Unless("compliance.model", &["rigid"]) },
+    KeySpec { path: "thermal.enabled", kind: Kind::Bool, unit: "-", default: D::Bool(false), doc: "Thermal growth of skirt and liner (off in the thesis baseline).", applies: Applies::Always },
+    real("thermal.alpha_skirt_per_k", 0.0, 1e-4, 1.0, "1/K", D::Real(2.1e-5), "Skirt expansion coefficient (aluminium 2.1e-5).").when("thermal.enabled", &["true"]),
+    real("thermal.alpha_liner_per_k", 0.0, 1e-4, 1.0, "1/K", D::Real(1.1e-5), "Liner expansion coefficient (cast iron 1.1e-5).").when("thermal.enabled", &["true"]),
+    real("thermal.reference_c", -40.0, 100.0, 1.0, "C", D::Real(20.0), "Temperature of the cold (as-machined) clearance and profile.").when("thermal.enabled", &["true"]),
+    real("thermal.skirt_top_c", -40.0, 500.0, 1.0, "C", D::Real(200.0), "Skirt temperature at its top (ESTIMATE by default).").when("thermal.enabled", &["true"]),
+    real("thermal.skirt_bottom_c", -40.0, 500.0, 1.0, "C", D::Real(150.0), "Skirt temperature at its bottom (ESTIMATE by default).").when("thermal.enabled", &["true"]),
+    KeySpec { path: "film.axial_nodes", kind: Kind::Int { min: 3, max: 400 }, unit: "-", default: D::Int(20), doc: "Film nodes along the skirt, per side. With a compliant skirt (`compliance.model` other than `rigid`) axial x circumferential nodes are at most 20000 per side: its compliance is a dense matrix (3.2 GB at 20000 nodes); a rigid skirt has no such limit.", applies: Applies::Always },
+    KeySpec { path: "film.circumferential_nodes", kind: Kind::Int { min: 3, max: 400 }, unit: "-", default: D::Int(10), doc: "Film nodes across each side (see `axial_nodes` for the 20000-node limit of a compliant skirt).", applies: Applies::Always },
+    KeySpec { path: "film.cavitation", kind: Kind::Choice(&["jfo", "reynolds", "half-sommerfeld", "none"]), unit: "-", default: D::Text("jfo"), doc: "Cavitation model.", applies: Applies::Always },
     real("film.cavitation_bar", -1.0, 0.0, BAR, "bar", D::Real(0.0), "Cavitation pressure, gauge against the crankcase (at most 0)."),
-    KeySpec { path: "film.storage", kind: Kind::Choice(&["quasi-steady", "transient"]), unit: "-", default: D::Text("transient"), doc: "How the film stores oil in time: `transient` (`d(theta h)/dt`, the film's oil carried from each integrator step to the next: a closing, ruptured film fills instead of expelling oil it does not hold, and a dry skirt stays dry) or `quasi-steady` (the legacy squeeze `dh/dt` at a frozen film fraction, several times cheaper: where a ruptured zone closes it expels oil at the full-film rate and so creates oil, by as much as summary.json's oil balances show; needs `compliance.elastic_squeeze = false`)." },
+    KeySpec { path: "film.storage", kind: Kind::Choice(&["quasi-steady", "transient"]), unit: "-", default: D::Text("transient"), doc: "How the film stores oil in time: `transient` (`d(theta h)/dt`, the film's oil carried from each integrator step to the next: a closing, ruptured film fills instead of expelling oil it does not hold, and a dry skirt stays dry) or `quasi-steady` (the legacy squeeze `dh/dt` at a frozen film fraction, several times cheaper: where a ruptured zone closes it expels oil at the full-film rate and so creates oil, by as much as summary.json's oil balances show; needs `compliance.elastic_squeeze = false`).", applies: Applies::Always },
     real("solver.rtol", 1e-8, 1e-2, 1.0, "-", D::Real(1e-4), "Relative tolerance of the BDF integrator."),
     real("solver.atol_um", 1e-6, 10.0, UM, "um", D::Real(0.01), "Absolute tolerance on the eccentricities."),
-    KeySpec { path: "solver.max_cycles", kind: Kind::Int { min: 1, max: 100 }, unit: "-", default: D::Int(8), doc: "Cycles allowed to become periodic." },
+    KeySpec { path: "solver.max_cycles", kind: Kind::Int { min: 1, max: 100 }, unit: "-", default: D::Int(8), doc: "Cycles allowed to become periodic.", applies: Applies::Always },
     real("solver.periodic_tolerance_um", 1e-4, 100.0, UM, "um", D::Real(0.5), "Cycles are periodic when e_t, e_b repeat within this."),
     real("solver.output_step_deg", 0.1, 10.0, 1.0, "deg", D::Real(1.0), "Output step (must divide 720)."),
     real("solver.max_step_deg", 0.01, 30.0, 1.0, "deg", D::Real(2.0), "Largest integrator step."),
-    KeySpec { path: "solver.refine_on_failure", kind: Kind::Bool, unit: "-", default: D::Bool(true), doc: "When the deformation coupling fails to converge, run the case once more on a film grid 1.5 times as fine each way (recorded in summary.json as `first_attempt`, and in the film_*_nodes figures)." },
+    KeySpec { path: "solver.refine_on_failure", kind: Kind::Bool, unit: "-", default: D::Bool(true), doc: "When the deformation coupling fails to converge, run the case once more on a film grid 1.5 times as fine each way (recorded in summary.json as `first_attempt`, and in the film_*_nodes figures).", applies: Applies::Always },
     real("solver.max_dh_over_h", 0.001, 10.0, 1.0, "-", D::Real(0.1), "Largest relative change of the film thickness in one integrator step (the thesis's dh/h control, Eq. 5.31; 10 practically turns it off)."),
 ];
 
-/// Reads `ca_deg,value` rows of a CSV (with a header line) into two columns.
-fn read_two_columns(path: &std::path::Path, names: (&str, &str)) -> Result<(Vec<f64>, Vec<f64>)> {
+/// Highest absolute cylinder pressure a gas table may hold, bar. Peak firing
+/// pressures of production engines reach about 250 bar (heavy-duty diesels;
+/// the latest designs approach 300); 500 bar leaves room for any engine and
+/// still stops a unit slip (kPa or Pa written as bar), which would otherwise
+/// drive the skirt through the liner or stall the integrator.
+pub const GAS_TABLE_MAX_BAR: f64 = 500.0;
+
+/// Widest step between successive rows of a gas table, deg, counting the
+/// wrap from the last row to the first plus 720: the table is periodic over
+/// the four-stroke cycle, and a wider step (a table of 0..360 deg only)
+/// would have half the cycle drawn as a straight line.
+pub const GAS_TABLE_MAX_STEP_DEG: f64 = 30.0;
+
+/// Largest drop a profile table may give, um: the limit of
+/// `skirt.profile_drop_um` (a barrel drop is tens of micrometres; 1 mm is
+/// already twice the largest clearance a skirt runs with).
+pub const PROFILE_TABLE_MAX_DROP_UM: f64 = 1000.0;
+
+/// Two named columns of a CSV (with a header line), with the file line of
+/// each row (for messages).
+struct Columns {
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    lines: Vec<u64>,
+}
+
+/// Reads two named columns of a CSV with a header line (`#` comments).
+fn read_two_columns(path: &std::path::Path, names: (&str, &str)) -> Result<Columns> {
     let mut rdr = csv::ReaderBuilder::new()
         .comment(Some(b'#'))
         .trim(csv::Trim::All)
+        .flexible(true)
         .from_path(path)
         .with_context(|| format!("cannot read {}", path.display()))?;
     let headers = rdr.headers().with_context(|| format!("{}: no header line", path.display()))?.clone();
@@ -161,18 +188,102 @@ fn read_two_columns(path: &std::path::Path, names: (&str, &str)) -> Result<(Vec<
         })
     };
     let (a, b) = (col(names.0)?, col(names.1)?);
-    let (mut xs, mut ys) = (Vec::new(), Vec::new());
-    for (r, rec) in rdr.records().enumerate() {
-        let rec = rec.with_context(|| format!("{}: row {}", path.display(), r + 2))?;
+    let mut c = Columns { xs: Vec::new(), ys: Vec::new(), lines: Vec::new() };
+    let mut record = csv::StringRecord::new();
+    loop {
+        let more = rdr.read_record(&mut record).with_context(|| format!("{}: unreadable row", path.display()))?;
+        if !more {
+            break;
+        }
+        let line = record.position().map_or(0, |p| p.line());
         let parse = |i: usize, name: &str| -> Result<f64> {
-            let v = rec.get(i).unwrap_or("");
-            v.parse::<f64>()
-                .with_context(|| format!("{}: row {}, `{name}` = `{v}` is not a number", path.display(), r + 2))
+            let v = record.get(i).unwrap_or("");
+            let x: f64 =
+                v.parse().with_context(|| format!("{}:{line}: `{name}` = `{v}` is not a number", path.display()))?;
+            if !x.is_finite() {
+                bail!("{}:{line}: `{name}` = `{v}` is not finite", path.display());
+            }
+            Ok(x)
         };
-        xs.push(parse(a, names.0)?);
-        ys.push(parse(b, names.1)?);
+        c.xs.push(parse(a, names.0)?);
+        c.ys.push(parse(b, names.1)?);
+        c.lines.push(line);
     }
-    Ok((xs, ys))
+    if c.xs.is_empty() {
+        bail!("{}: no rows of `{}` and `{}` under the header line", path.display(), names.0, names.1);
+    }
+    Ok(c)
+}
+
+/// Reads a gas table and checks it covers the cycle with pressures an engine
+/// can hold; returns crank angles (deg) and absolute pressures (bar).
+pub(crate) fn read_gas_table(path: &std::path::Path, gauge: bool, crankcase_bar: f64) -> Result<(Vec<f64>, Vec<f64>)> {
+    let c = read_two_columns(path, ("ca_deg", "pressure_bar"))?;
+    let name = path.display();
+    let (lo, hi) = if gauge { (-crankcase_bar, GAS_TABLE_MAX_BAR - crankcase_bar) } else { (0.0, GAS_TABLE_MAX_BAR) };
+    let kind = if gauge { "gauge against the crankcase (gas.crankcase_bar)" } else { "absolute" };
+    let mut absolute = Vec::with_capacity(c.ys.len());
+    for ((&ca, &p), &line) in c.xs.iter().zip(&c.ys).zip(&c.lines) {
+        if !(-720.0..=1440.0).contains(&ca) {
+            bail!("{name}:{line}: `ca_deg` = {ca}: out of range; the table runs over one cycle, 0 to 720 deg");
+        }
+        if !(p > lo && p <= hi) {
+            bail!(
+                "{name}:{line}: `pressure_bar` = {p}: out of range; accepted above {lo} up to {hi} bar {kind} \
+                 (absolute pressure is positive, and {GAS_TABLE_MAX_BAR} bar is about twice the peak firing \
+                 pressure of a heavy-duty diesel)"
+            );
+        }
+        absolute.push(if gauge { p + crankcase_bar } else { p });
+    }
+    for w in 1..c.xs.len() {
+        if c.xs[w] <= c.xs[w - 1] {
+            bail!(
+                "{name}:{}: `ca_deg` = {} does not increase (the row before has {})",
+                c.lines[w],
+                c.xs[w],
+                c.xs[w - 1]
+            );
+        }
+    }
+    let (first, last) = (c.xs[0], c.xs[c.xs.len() - 1]);
+    let mut widest = (first + 720.0 - last, *c.lines.last().expect("rows"), last, first + 720.0);
+    for w in 1..c.xs.len() {
+        let step = c.xs[w] - c.xs[w - 1];
+        if step > widest.0 {
+            widest = (step, c.lines[w], c.xs[w - 1], c.xs[w]);
+        }
+    }
+    if widest.0 > GAS_TABLE_MAX_STEP_DEG + 1e-9 {
+        bail!(
+            "{name}:{}: no rows between {} and {} deg ({} deg); a gas table must cover the whole 720-deg cycle \
+             with rows at most {GAS_TABLE_MAX_STEP_DEG} deg apart (the step from the last row round to the \
+             first plus 720 counts)",
+            widest.1,
+            widest.2,
+            widest.3,
+            widest.0
+        );
+    }
+    Ok((c.xs, absolute))
+}
+
+/// Reads a profile table: fractions of the skirt length (0..1) and drops (m).
+pub(crate) fn read_profile_table(path: &std::path::Path) -> Result<(Vec<f64>, Vec<f64>)> {
+    let c = read_two_columns(path, ("fraction", "drop_um"))?;
+    let name = path.display();
+    for ((&f, &d), &line) in c.xs.iter().zip(&c.ys).zip(&c.lines) {
+        if !(0.0..=1.0).contains(&f) {
+            bail!("{name}:{line}: `fraction` = {f}: out of range; accepted range 0 to 1 (of the skirt length)");
+        }
+        if !(0.0..=PROFILE_TABLE_MAX_DROP_UM).contains(&d) {
+            bail!(
+                "{name}:{line}: `drop_um` = {d}: out of range; accepted range 0 to {PROFILE_TABLE_MAX_DROP_UM} um \
+                 (the limit of skirt.profile_drop_um; drops are measured inward from the widest point)"
+            );
+        }
+    }
+    Ok((c.xs, c.ys.iter().map(|d| d * UM).collect()))
 }
 
 /// Reads a condensed-FE compliance file (CSV, or MatrixMarket with the node
@@ -180,10 +291,17 @@ fn read_two_columns(path: &std::path::Path, names: (&str, &str)) -> Result<(Vec<
 fn read_fe_compliance(v: &Values, path: &std::path::Path) -> Result<FeCompliance> {
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     let name = path.display().to_string();
+    let fe = parse_fe_compliance(v, path, &text)?;
+    check_compliance(&fe.matrix, &name)?;
+    Ok(fe)
+}
+
+fn parse_fe_compliance(v: &Values, path: &std::path::Path, text: &str) -> Result<FeCompliance> {
+    let name = path.display().to_string();
     let mtx = path.extension().and_then(|e| e.to_str()) == Some("mtx");
     match v.path_opt("compliance.nodes_file") {
         // One file: nodes and matrix blocks together (CSV only).
-        None if !mtx => parse_compliance_csv(&text, &name),
+        None if !mtx => parse_compliance_csv(text, &name),
         None => anyhow::bail!(
             "{}: `compliance.nodes_file` is required with a MatrixMarket compliance file ({name})",
             v.file.display()
@@ -194,8 +312,19 @@ fn read_fe_compliance(v: &Values, path: &std::path::Path) -> Result<FeCompliance
                 std::fs::read_to_string(nodes_path).with_context(|| format!("cannot read {}", nodes_path.display()))?;
             let unit = ComplianceUnit::parse(v.text("compliance.file_unit")).expect("registry choices are units");
             let nodes = parse_node_table(&nodes_text, &nodes_path.display().to_string())?;
+            // A unit given twice, by the key and by the file's `[matrix unit]`
+            // line, would have one of them silently ignored.
+            if !mtx && v.given().contains_key("compliance.file_unit") {
+                if let Some(line) = matrix_unit_line(text) {
+                    anyhow::bail!(
+                        "{}: `compliance.file_unit` does not apply: {name}:{line} carries its own unit in its \
+                         `[matrix ...]` line; remove one of the two",
+                        v.source_of("compliance.file_unit")
+                    );
+                }
+            }
             let matrix =
-                if mtx { parse_matrix_market(&text, &name, unit)? } else { parse_dense_matrix(&text, &name, unit)? };
+                if mtx { parse_matrix_market(text, &name, unit)? } else { parse_dense_matrix(text, &name, unit)? };
             combine(nodes, matrix, &nodes_path.display().to_string(), &name)
         }
     }
@@ -249,9 +378,10 @@ pub fn build(v: &Values) -> Result<CycleCase> {
             let path = v
                 .path_opt("gas.table")
                 .with_context(|| format!("{file}: `gas.table` is required for `gas.source = \"table\"`"))?;
-            let (ca, p_bar) = read_two_columns(path, ("ca_deg", "pressure_bar"))?;
             let gauge = v.text("gas.table_pressure") == "gauge";
-            let p: Vec<f64> = p_bar.iter().map(|b| b * BAR - if gauge { 0.0 } else { crankcase }).collect();
+            let (ca, p_abs_bar) = read_gas_table(path, gauge, crankcase / BAR)
+                .with_context(|| format!("{}: `gas.table`", v.source_of("gas.table")))?;
+            let p: Vec<f64> = p_abs_bar.iter().map(|b| b * BAR - crankcase).collect();
             let geometry =
                 CylinderGeometry::new(crank, bore, v.real("gas.compression_ratio")).map_err(|e| err("gas", &e))?;
             CylinderPressure::from_table(&ca, &p, Interpolation::Linear, geometry).map_err(|e| err("gas.table", &e))?
@@ -280,8 +410,9 @@ pub fn build(v: &Values) -> Result<CycleCase> {
             let path = v.path_opt("skirt.profile_table").with_context(|| {
                 format!("{file}: `skirt.profile_table` is required for `skirt.profile = \"table\"`")
             })?;
-            let (fraction, drop_um) = read_two_columns(path, ("fraction", "drop_um"))?;
-            Profile::Table { fraction, drop: drop_um.iter().map(|d| d * UM).collect() }
+            let (fraction, drop) = read_profile_table(path)
+                .with_context(|| format!("{}: `skirt.profile_table`", v.source_of("skirt.profile_table")))?;
+            Profile::Table { fraction, drop }
         }
     };
     let radius = 0.5 * bore;
@@ -331,6 +462,20 @@ pub fn build(v: &Values) -> Result<CycleCase> {
     )
     .map_err(|e| err("liner", &e))?;
     let grade = v.text("oil.grade");
+    if grade != "constant" {
+        // The oil takes the liner's temperature, which lies between its top
+        // and bottom values over the skirt's travel.
+        for key in ["liner.t_top_c", "liner.t_bottom_c"] {
+            let t = v.real(key);
+            pfric_dynamics::lubricant::check_temperature_c(t).map_err(|e| {
+                anyhow::anyhow!(
+                    "{}: `{key}` = {t}: {e}; the oil ({grade}) takes the liner's temperature (a constant \
+                     viscosity, `oil.grade = \"constant\"`, has no such limit)",
+                    v.source_of(key)
+                )
+            })?;
+        }
+    }
     let viscosity = if grade == "constant" {
         let mu = v
             .real_opt("oil.viscosity_mpa_s")
@@ -382,17 +527,31 @@ pub fn build(v: &Values) -> Result<CycleCase> {
             max_iterations: v.int("compliance.max_iterations") as usize,
         },
     };
-    // The compliance acts on the film grid's nodes.
-    let grid = SkirtGrid::new(
-        film.axial_nodes,
-        film.circumferential_nodes,
-        skirt.scaled_length(),
-        radius * skirt.scaled_arc(),
-    )
-    .map_err(|e| err("compliance", &e))?;
+    // The compliance acts on the film grid's nodes; a rigid skirt has none,
+    // and so no limit on them but the keys' own.
+    let grid = || -> Result<SkirtGrid> {
+        let nodes = film.axial_nodes * film.circumferential_nodes;
+        if nodes > MAX_DENSE_NODES {
+            let mut sources = vec![v.source_of("film.axial_nodes"), v.source_of("film.circumferential_nodes")];
+            sources.dedup();
+            bail!(
+                "{}: `film.axial_nodes` x `film.circumferential_nodes` = {} x {} = {nodes} nodes per side: a \
+                 compliant skirt (`compliance.model = \"{}\"`) holds a dense compliance of at most \
+                 {MAX_DENSE_NODES} nodes per side ({:.1} GB); use fewer nodes, or `compliance.model = \"rigid\"`",
+                sources.join(", "),
+                film.axial_nodes,
+                film.circumferential_nodes,
+                v.text("compliance.model"),
+                (MAX_DENSE_NODES * MAX_DENSE_NODES * 8) as f64 / 1e9
+            );
+        }
+        SkirtGrid::new(film.axial_nodes, film.circumferential_nodes, skirt.scaled_length(), radius * skirt.scaled_arc())
+            .map_err(|e| err("compliance", &e))
+    };
     let (compliance, coupling) = match v.text("compliance.model") {
         "rigid" => ([None, None], Coupling::Rigid),
         "file" => {
+            let grid = grid()?;
             let thrust = v.path_opt("compliance.thrust_file").with_context(|| {
                 format!("{file}: `compliance.thrust_file` is required for `compliance.model = \"file\"`")
             })?;
@@ -410,6 +569,7 @@ pub fn build(v: &Values) -> Result<CycleCase> {
             )
         }
         _ => {
+            let grid = grid()?;
             let mut shell = SkirtShell::aluminium(radius, v.real("compliance.thickness_mm"));
             shell.youngs_modulus_pa = v.real("compliance.youngs_gpa");
             shell.poisson_ratio = v.real("compliance.poisson");
@@ -482,7 +642,48 @@ pub fn reference() -> String {
          Units are in the key names; pfric converts to SI once. Unknown keys, missing required keys, \
          wrong types and values out of range stop with a message naming the file, the key and the \
          accepted range. Any key can be overridden from the command line with \
-         `--set section.key=value`. Crank angle 360 deg is firing TDC; x is positive toward the major-thrust side.",
+         `--set section.key=value`; a bad `--set` value is blamed on the `--set`, not the file. A key that does not \
+         apply under the case's other keys (`gas.table` with `gas.source = \"wiebe\"`, `oil.viscosity_mpa_s` with \
+         a library grade) is refused, naming the key that makes it apply; the keys of the file's own mode lie \
+         dormant when a `--set` (or a sweep axis) switches the mode, so `--set compliance.model=rigid` runs a file \
+         that sets `compliance.thickness_mm`. Crank angle 360 deg is firing TDC; x is positive toward the major-thrust side.",
         KEYS,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shipped_case() -> std::path::PathBuf {
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases/waukesha-f18gl.toml")
+    }
+
+    fn sets(pairs: &[(&str, &str)]) -> Vec<(String, String)> {
+        pairs.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect()
+    }
+
+    /// Issue 13 item 20: the rigid skirt has no dense compliance, so the
+    /// 20,000-node limit is not its; 400 x 400 builds (running it would
+    /// take hours, so this stops at the build).
+    #[test]
+    fn a_rigid_skirt_takes_any_grid_the_keys_allow() {
+        let big = [("film.axial_nodes", "400"), ("film.circumferential_nodes", "400")];
+        let mut rigid = sets(&big);
+        rigid.push(("compliance.model".into(), "rigid".into()));
+        let v = crate::keys::read(KEYS, &shipped_case(), &rigid).unwrap();
+        let case = build(&v).unwrap();
+        assert_eq!(case.engine.film.axial_nodes * case.engine.film.circumferential_nodes, 160_000);
+        let v = crate::keys::read(KEYS, &shipped_case(), &sets(&big)).unwrap();
+        let e = build(&v).err().expect("a compliant skirt is limited").to_string();
+        assert!(e.contains(&MAX_DENSE_NODES.to_string()), "{e}");
+    }
+
+    /// Every shipped case and grid base reads under the stricter rules
+    /// (keys that do not apply, table ranges, oil temperatures).
+    #[test]
+    fn shipped_cases_read_and_build() {
+        let v = crate::keys::read(KEYS, &shipped_case(), &[]).unwrap();
+        build(&v).unwrap();
+    }
 }

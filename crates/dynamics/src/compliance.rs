@@ -145,6 +145,10 @@ pub struct SkirtGrid {
     pub arc_width_m: f64,
 }
 
+/// Most nodes a skirt side's compliance grid may have: the compliance is a
+/// dense matrix, `n^2` doubles (20,000 nodes: 3.2 GB per side).
+pub const MAX_DENSE_NODES: usize = 20_000;
+
 impl SkirtGrid {
     /// A validated grid.
     pub fn new(nx: usize, ny: usize, skirt_length_m: f64, arc_width_m: f64) -> Result<Self, ComplianceError> {
@@ -154,8 +158,11 @@ impl SkirtGrid {
         if ny == 0 {
             return Err(invalid("grid.ny", "0 nodes; need 1 (infinitely wide) or at least 2"));
         }
-        if nx.checked_mul(ny).is_none_or(|n| n > 20_000) {
-            return Err(invalid("grid", "more than 20000 nodes: a dense compliance would not fit"));
+        if nx.checked_mul(ny).is_none_or(|n| n > MAX_DENSE_NODES) {
+            return Err(invalid(
+                "grid",
+                format!("more than {MAX_DENSE_NODES} nodes: a dense compliance would not fit"),
+            ));
         }
         positive("grid.skirt_length_m", skirt_length_m)?;
         positive("grid.arc_width_m", arc_width_m)?;

@@ -25,6 +25,17 @@ pub const LEGACY_VISLUB_PA_S: f64 = 0.005035;
 /// Density the thesis pairs with VISLUB and with App. E Table 3 ($OILVISC RHO), kg/m^3.
 pub const DEFAULT_DENSITY_KG_M3: f64 = 850.0;
 
+/// Oil temperatures the library's viscosity laws are taken to hold over,
+/// deg C. Below: -40 C is the coldest temperature of the SAE J300 engine-oil
+/// tests (the pumping viscosity of a 0W oil); the Vogel constants are fitted
+/// to 40 and 100 C data and their extrapolation down there is already
+/// generous. Above: 250 C is about the flash point of engine oils (ASTM D92,
+/// 220-250 C for SAE 20-50 grades), beyond which the oil evaporates and
+/// cokes rather than lubricates (the top-ring groove of a piston is kept
+/// below it for that reason). A temperature outside is refused, not
+/// extrapolated.
+pub const VALID_TEMPERATURE_C: (f64, f64) = (-40.0, 250.0);
+
 /// Errors of the lubricant models.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum LubricantError {
@@ -45,6 +56,17 @@ pub enum LubricantError {
         temp_c: f64,
         /// -theta_2 (deg C).
         pole_c: f64,
+    },
+    /// A temperature outside [`VALID_TEMPERATURE_C`].
+    #[error(
+        "oil temperature {temp_c} C is outside {} to {} C, the range the viscosity law is taken to hold over \
+         (SAE J300's coldest test to about the flash point of engine oils)",
+        VALID_TEMPERATURE_C.0,
+        VALID_TEMPERATURE_C.1
+    )]
+    TemperatureOutOfRange {
+        /// Temperature asked for (deg C).
+        temp_c: f64,
     },
     /// An evaluation input is NaN, infinite or out of range.
     #[error("invalid input `{name}` = {value}: {reason}")]
@@ -84,6 +106,17 @@ fn input(name: &'static str, value: f64) -> Result<f64, LubricantError> {
         Ok(value)
     } else {
         Err(LubricantError::InvalidInput { name, value, reason: "must be finite" })
+    }
+}
+
+/// Checks an oil temperature against [`VALID_TEMPERATURE_C`] (callers
+/// validating input; the evaluations themselves only need it finite).
+pub fn check_temperature_c(temp_c: f64) -> Result<f64, LubricantError> {
+    input("temp_c", temp_c)?;
+    if (VALID_TEMPERATURE_C.0..=VALID_TEMPERATURE_C.1).contains(&temp_c) {
+        Ok(temp_c)
+    } else {
+        Err(LubricantError::TemperatureOutOfRange { temp_c })
     }
 }
 
