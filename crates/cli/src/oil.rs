@@ -22,7 +22,7 @@ use crate::plot::{render, LineChart, Series};
 pub struct OilArgs {
     /// Oil name (see `pfric oil list`), or `list`.
     pub name: String,
-    /// Oil temperature (deg C).
+    /// Oil temperature (deg C), within -40 to 250 C (the viscosity laws' range).
     #[arg(long, default_value_t = 100.0, allow_hyphen_values = true)]
     pub temp_c: f64,
     /// Shear rate (1/s) for the Cross shear thinning of multigrades.
@@ -87,6 +87,8 @@ pub fn run(args: &OilArgs, out: &mut dyn Write) -> anyhow::Result<()> {
     if args.name.eq_ignore_ascii_case("list") {
         return list(&library, args.json, out);
     }
+    pfric_dynamics::lubricant::check_temperature_c(args.temp_c)
+        .map_err(|e| anyhow::anyhow!("--temp-c {}: {e}", args.temp_c))?;
     let mut oil = library.get(&args.name)?.clone();
     if let Some(m) = args.cross_m {
         oil = oil.with_cross_exponent(m)?;
