@@ -21,6 +21,16 @@ use crate::input::{read_toml, Checker};
 const UM: f64 = 1e-6;
 const MM: f64 = 1e-3;
 
+/// Smallest gap a film file may give, m: the floor at which the smooth film
+/// model evaluates any thinner gap (`pfric_reynolds::Smooth::min_gap`). A
+/// thinner gap would be solved as this one without a word, so it is refused.
+pub const GAP_FLOOR_M: f64 = 1e-9;
+/// The same in um, as messages and gap files give it.
+const GAP_FLOOR_UM: f64 = 0.001;
+/// Why, in the words of the messages.
+const GAP_FLOOR_WHY: &str = "the film model evaluates thinner gaps at the floor, and surfaces that close are in \
+                             contact, which a film file does not model";
+
 /// Arguments of `pfric film`.
 #[derive(clap::Args, Debug)]
 pub struct FilmArgs {
@@ -181,6 +191,21 @@ impl FilmCase {
         let grid = Grid::with_periodicity(nx, ny, length, width, g.periodic_x, g.periodic_y)
             .map_err(|e| ck.error("grid", format_args!("{nx} x {ny}"), e))?;
         let (gap, journal) = build_gap(&ck, &raw.gap, &grid)?;
+        // (Up to the rounding of um to m: a gap given as 0.001 um is the floor.)
+        if let Some(k) = gap.iter().position(|&h| h < GAP_FLOOR_M * (1.0 - 1e-12)) {
+            // A file's values were checked one by one; this is a formula's.
+            let (i, j) = (k % grid.nx, k / grid.nx);
+            let kind = raw.gap.kind.as_deref().unwrap_or("file");
+            anyhow::bail!(
+                "{}: `gap.kind` = \"{kind}\" gives a gap of {} um at node ({}, {}) (x = {} mm), below the film's \
+                 floor of {GAP_FLOOR_UM} um (1 nm; {GAP_FLOOR_WHY}); raise its gap keys",
+                path.display(),
+                gap[k] / UM,
+                i + 1,
+                j + 1,
+                grid.x(i) / MM
+            );
+        }
         let viscosity = ck.positive("oil.viscosity_pa_s", raw.oil.viscosity_pa_s, 1e4)?;
         let speed = ck.range("motion.speed_m_s", raw.motion.speed_m_s, -1e3, 1e3)?;
         let squeeze = ck.range("motion.squeeze_m_s", raw.motion.squeeze_m_s, -1e3, 1e3)?;
@@ -455,8 +480,17 @@ fn read_gap_csv(path: &Path, nx: usize, ny: usize) -> Result<Vec<f64>> {
             let h: f64 = v.parse().map_err(|_| {
                 anyhow::anyhow!("{}: row {}, column {}: `{v}` is not a number", path.display(), r + 1, c + 1)
             })?;
-            if !(h.is_finite() && h > 0.0) {
-                anyhow::bail!("{}: row {}, column {}: gap {h} um must be positive", path.display(), r + 1, c + 1);
+            if !h.is_finite() {
+                anyhow::bail!("{}: row {}, column {}: gap `{v}` is not finite", path.display(), r + 1, c + 1);
+            }
+            if !(h >= GAP_FLOOR_UM) {
+                anyhow::bail!(
+                    "{}: row {}, column {}: gap {h} um is below the film's floor of {GAP_FLOOR_UM} um (1 nm; \
+                     {GAP_FLOOR_WHY})",
+                    path.display(),
+                    r + 1,
+                    c + 1
+                );
             }
             out.push(h * UM);
         }
@@ -714,4 +748,14 @@ fn print_summary(out: &mut dyn Write, file: &Path, r: &FilmReport) -> Result<()>
         r.newton_iterations, r.factorizations, r.symbolic_factorizations, r.solve_ms
     )?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    /// The floor a film file is held to is the one the smooth model applies.
+    #[test]
+    fn gap_floor_is_the_smooth_models() {
+        assert_eq!(super::GAP_FLOOR_M, pfric_reynolds::Smooth::default().min_gap);
+        assert!((super::GAP_FLOOR_UM * super::UM - super::GAP_FLOOR_M).abs() < 1e-24);
+    }
 }
