@@ -546,6 +546,13 @@ fn expand_axis(a: &AxisDef, base: Option<Value>) -> Result<Axis, String> {
             ))
         }
     };
+    if b == 0.0 {
+        // Every percentage of 0 is 0: the axis's runs would all be the base.
+        return Err("`percent_of_base = true` on a key whose base value is 0: every percentage of it is 0, so \
+                    every run of the axis would be the base run; give the values themselves (`values` or \
+                    `from`/`to`) instead"
+            .to_string());
+    }
     let percents: Vec<f64> = raw.iter().map(|v| number(v).expect("checked numeric")).collect();
     let values = percents.iter().map(|p| Value::Float(tidy(b * p / 100.0))).collect();
     Ok(Axis { key: a.key.clone(), label: a.label.clone(), values, percents_of_base: Some(percents), base })
