@@ -165,15 +165,13 @@ pub fn run_case(
 /// Runs `pfric cycle`.
 pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
     let sets = parse_sets(&args.set)?;
-    for s in &args.snapshots {
-        if !(0.0..=720.0).contains(s) {
-            anyhow::bail!("--snapshots {s}: crank angles must lie within 0..720 deg");
-        }
-    }
+    // Everything the command line asks for is checked before the run.
+    let formats = crate::plot::picture_formats(&args.formats)?;
+    let formats: Vec<&str> = formats.iter().map(String::as_str).collect();
     let values = keys::read(KEYS, &args.case, &sets)?;
     let mut case = build(&values)?;
-    case.options.snapshots_deg = args.snapshots.clone();
-    let formats: Vec<&str> = args.formats.iter().map(|s| s.trim()).filter(|s| !s.is_empty()).collect();
+    let (snapshots, snapshot_notes) = snapshot_angles(&args.snapshots, case.options.output_step_deg)?;
+    case.options.snapshots_deg = snapshots;
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&case.name));
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let bar = (!args.quiet).then(|| {
@@ -317,8 +315,56 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
     for warning in balance_warnings(&result) {
         eprintln!("warning: {}: {warning}", values.file.display());
     }
-    writeln!(out, "  wrote cycle.csv, summary.json, {} snapshot files, {} pictures", snaps.len(), pictures.len())?;
+    for note in &snapshot_notes {
+        writeln!(out, "  {note}")?;
+    }
+    let mut angles: Vec<f64> = result.snapshots.iter().map(|s| s.ca_deg).collect();
+    angles.dedup();
+    let at = if angles.is_empty() {
+        String::new()
+    } else {
+        format!(" (at {} deg)", angles.iter().map(|a| format!("{a}")).collect::<Vec<_>>().join(", "))
+    };
+    writeln!(out, "  wrote cycle.csv, summary.json, {} snapshot files{at}, {} pictures", snaps.len(), pictures.len())?;
     Ok(())
+}
+
+/// The output angles of `--snapshots`: each requested crank angle on the
+/// output grid (multiples of `step`), taken at the nearest output angle when
+/// off it, with a note saying so. An angle outside 0..720, or halfway
+/// between two output angles (which to take would be a guess), is refused.
+pub fn snapshot_angles(requested: &[f64], step: f64) -> Result<(Vec<f64>, Vec<String>)> {
+    let mut angles: Vec<f64> = Vec::new();
+    let mut notes = Vec::new();
+    for &s in requested {
+        if !(s.is_finite() && (0.0..=720.0).contains(&s)) {
+            anyhow::bail!("--snapshots {s}: crank angles must lie within 0..720 deg");
+        }
+        let k = s / step;
+        let (lo, hi) = (k.floor(), k.ceil());
+        let near = k.round();
+        // Off the grid by less than rounding of the angle's decimal text.
+        let on_grid = (k - near).abs() <= 1e-9 * k.abs().max(1.0);
+        if !on_grid && ((k - lo) - (hi - k)).abs() <= 1e-9 * k.abs().max(1.0) {
+            anyhow::bail!(
+                "--snapshots {s}: halfway between the output angles {} and {} deg (solver.output_step_deg = {step}); \
+                 give one of them, or a finer solver.output_step_deg",
+                lo * step,
+                hi * step
+            );
+        }
+        let ca = near * step;
+        if !on_grid {
+            notes.push(format!(
+                "--snapshots {s}: no output row at that angle (solver.output_step_deg = {step}); the snapshot is \
+                 the nearest output angle's, {ca} deg"
+            ));
+        }
+        if !angles.iter().any(|a| (a - ca).abs() < 0.5 * step) {
+            angles.push(ca);
+        }
+    }
+    Ok((angles, notes))
 }
 
 /// Relative imbalance above which a run's film balances are worth a warning.
