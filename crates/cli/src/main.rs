@@ -14,6 +14,8 @@ mod input;
 mod keys;
 mod oil;
 mod plot;
+#[cfg(test)]
+mod reader_props;
 mod report;
 mod sweep;
 mod sweep_plot;

@@ -115,13 +115,13 @@ fn default_value(spec: &keys::KeySpec) -> Option<Value> {
 
 /// The case-key registry as the sweep's validator: base values from the
 /// base case file, and each run checked by reading and building its case.
-struct EngineKeys {
+pub(crate) struct EngineKeys {
     base: PathBuf,
     values: keys::Values,
 }
 
 impl EngineKeys {
-    fn new(base: &Path) -> Result<EngineKeys> {
+    pub(crate) fn new(base: &Path) -> Result<EngineKeys> {
         let values = keys::read(KEYS, base, &[])?;
         Ok(EngineKeys { base: base.to_path_buf(), values })
     }
