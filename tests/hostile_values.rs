@@ -180,6 +180,8 @@ fn compliance_matrices_must_be_symmetric_positive_definite() {
         // Asymmetric by 1e-3 of the diagonal, 100 times the tolerance.
         ("asymmetric.csv", [[g, 0.1 * g, 0.0], [0.1 * g, g, 0.0], [0.0, 1e-3 * g, g]], "entry (3, 2)"),
         ("indefinite.csv", [[g, 2.0 * g, 0.0], [2.0 * g, g, 0.0], [0.0, 0.0, g]], "fails at row 2"),
+        // A node held fixed (zero diagonal) that another node's force moves.
+        ("fixed.csv", [[g, 0.5 * g, 0.0], [0.5 * g, 0.0, 0.0], [0.0, 0.0, g]], "entry (2, 1)"),
     ];
     for (name, rows, entry) in cases {
         let f = compliance_file(dir.path(), name, rows);

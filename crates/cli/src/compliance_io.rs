@@ -312,7 +312,7 @@ pub fn parse_matrix_market(text: &str, name: &str, unit: ComplianceUnit) -> Resu
         s => bail!("{name}:{no}: unsupported symmetry '{s}' (general or symmetric)"),
     };
     let mut body = lines.filter(|(_, l)| !is_skipped(l, '%'));
-    let (sno, size) = body.next().ok_or_else(|| anyhow!("{name}: no size line"))?;
+    let (sno, size) = body.next().ok_or_else(|| anyhow!("{name}:{no}: no size line after the header line"))?;
     let sf = fields(size);
     let int = |s: &str, what: &str| -> Result<usize> {
         s.parse::<usize>().map_err(|_| anyhow!("{name}:{sno}: {what} '{s}' is not a non-negative integer"))
@@ -398,22 +398,28 @@ pub fn parse_matrix_market(text: &str, name: &str, unit: ComplianceUnit) -> Resu
 pub const SYMMETRY_TOLERANCE: f64 = 1e-5;
 
 /// Checks that a compliance matrix is one: symmetric to
-/// [`SYMMETRY_TOLERANCE`], with a positive diagonal (a node moves the way its
-/// own force pushes it) and positive definite (every load does positive
-/// work; an indefinite matrix makes the coupled film-skirt system gain
-/// energy). Names `name` and the first offending entry, 1-based.
+/// [`SYMMETRY_TOLERANCE`], no negative diagonal entry (a node moves the way
+/// its own force pushes it), and positive definite over its free nodes
+/// (every load does positive work; an indefinite matrix makes the coupled
+/// film-skirt system gain energy). A node held by a support (a clamped edge)
+/// has a zero diagonal entry and must then have a zero row and column; it
+/// is left out of the definiteness check. Names `name` and the first
+/// offending entry, 1-based.
 pub fn check_compliance(m: &DenseMatrix, name: &str) -> Result<()> {
     let n = m.n;
     let g = |i: usize, j: usize| m.values[i * n + j];
-    if let Some(i) = (0..n).find(|&i| !(g(i, i) > 0.0)) {
+    if let Some(i) = (0..n).find(|&i| !(g(i, i) >= 0.0)) {
         bail!(
-            "{name}: entry ({0}, {0}) = {1:e} m/N: a diagonal entry must be positive (node {0} moves the way its \
-             own force pushes it)",
+            "{name}: entry ({0}, {0}) = {1:e} m/N: a diagonal entry must not be negative (node {0} moves the way \
+             its own force pushes it)",
             i + 1,
             g(i, i)
         );
     }
     let largest = (0..n).map(|i| g(i, i)).fold(0.0, f64::max);
+    if !(largest > 0.0) {
+        bail!("{name}: entry (1, 1) and every other diagonal entry are 0: the matrix holds every node fixed");
+    }
     let tol = SYMMETRY_TOLERANCE * largest;
     for i in 0..n {
         for j in 0..i {
@@ -432,14 +438,31 @@ pub fn check_compliance(m: &DenseMatrix, name: &str) -> Result<()> {
             }
         }
     }
-    let sym = faer::Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (g(i, j) + g(j, i)));
+    // Fixed nodes: a zero diagonal, and so (for a semi-definite matrix) a
+    // zero row and column.
+    let free: Vec<usize> = (0..n).filter(|&i| g(i, i) > 0.0).collect();
+    for i in (0..n).filter(|&i| g(i, i) == 0.0) {
+        if let Some(j) = (0..n).find(|&j| g(i, j).abs() > tol || g(j, i).abs() > tol) {
+            bail!(
+                "{name}: entry ({}, {}) = {:e} m/N, though node {} has a zero diagonal entry (held fixed): its row \
+                 and column must be zero, or the matrix is not positive definite",
+                i + 1,
+                j + 1,
+                g(i, j),
+                i + 1
+            );
+        }
+    }
+    let k = free.len();
+    let sym = faer::Mat::<f64>::from_fn(k, k, |a, b| {
+        let (i, j) = (free[a], free[b]);
+        0.5 * (g(i, j) + g(j, i))
+    });
     if let Err(faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index }) = sym.llt(faer::Side::Lower) {
+        let row = free[index] + 1;
         bail!(
-            "{name}: not positive definite: the Cholesky factorisation fails at row {} (the leading {} x {} block \
-             has a load that does no positive work); check the export's rows and units",
-            index + 1,
-            index + 1,
-            index + 1
+            "{name}: not positive definite: the Cholesky factorisation fails at row {row} (with the rows before it, \
+             node {row} has a load that does no positive work); check the export's rows and units"
         );
     }
     Ok(())
@@ -471,6 +494,23 @@ mod tests {
         assert!(e.contains("b.csv:6") && e.contains("expected 2"), "{e}");
         let e = parse_compliance_csv("[nodes]\n0,x\n[matrix]\n1\n", "c.csv").unwrap_err().to_string();
         assert!(e.contains("c.csv:2") && e.contains("'x'"), "{e}");
+    }
+
+    /// A supported node's zero row and column are accepted (the built-in
+    /// model clamps the skirt top so); asymmetry beyond the tolerance, a
+    /// negative diagonal and indefiniteness are refused at their entry.
+    #[test]
+    fn compliance_checks() {
+        let m = |n: usize, values: Vec<f64>| DenseMatrix { n, values };
+        check_compliance(&m(3, vec![0.0, 0.0, 0.0, 0.0, 2.0, 1.0, 0.0, 1.0, 2.0]), "ok.csv").unwrap();
+        // 1e-6 of the diagonal apart: within 1e-5.
+        check_compliance(&m(2, vec![2.0, 1.0, 1.0 + 2e-6, 2.0]), "ok.csv").unwrap();
+        let e = check_compliance(&m(2, vec![2.0, 1.0, 1.001, 2.0]), "a.csv").unwrap_err().to_string();
+        assert!(e.contains("a.csv") && e.contains("entry (2, 1)"), "{e}");
+        let e = check_compliance(&m(2, vec![1.0, 0.0, 0.0, -1.0]), "d.csv").unwrap_err().to_string();
+        assert!(e.contains("entry (2, 2)") && e.contains("negative"), "{e}");
+        let e = check_compliance(&m(3, vec![0.0, 0.0, 0.0, 0.0, 1.0, 2.0, 0.0, 2.0, 1.0]), "i.csv").unwrap_err();
+        assert!(e.to_string().contains("fails at row 3"), "{e}");
     }
 
     #[test]

@@ -479,7 +479,10 @@ fn validate(
         let Some(spec) = spec(registry, &path) else {
             let hint = nearest(registry, &path).map(|n| format!("; did you mean `{n}`?")).unwrap_or_default();
             match origin {
-                Origin::Set => bail!("--set {path}: unknown key `{path}`{hint} (see docs/case-reference.md)"),
+                Origin::Set => bail!(
+                    "--set {path}: unknown key `{path}` of the case {}{hint} (see docs/case-reference.md)",
+                    file.display()
+                ),
                 _ => bail!("{}: unknown key `{path}`{hint} (see docs/case-reference.md)", file.display()),
             }
         };

@@ -38,9 +38,12 @@ fn within<T: Send + 'static>(what: &str, f: impl FnOnce() -> T + Send + 'static)
     }
 }
 
+/// A runner of `cases` inputs (`PROPTEST_CASES` overrides it, as proptest's
+/// own convention: a long local hunt runs the same tests with more).
 fn runner(cases: u32) -> TestRunner {
-    // A fixed seed source is not needed: failures print the input, and the
-    // shrunk case is what a regression test is written from.
+    // Failures print the shrunk input, which is what a regression test is
+    // written from; nothing is persisted into the source tree.
+    let cases = std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(cases);
     TestRunner::new(Config { cases, failure_persistence: None, ..Config::default() })
 }
 
