@@ -557,7 +557,7 @@ pub fn build(v: &Values) -> Result<CycleCase> {
             })?;
             let anti = v.path_opt("compliance.antithrust_file").unwrap_or(thrust);
             let load = |path: &std::path::Path, key: &str| -> Result<ComplianceMatrix> {
-                let fe = read_fe_compliance(v, path)?;
+                let fe = read_fe_compliance(v, path).with_context(|| format!("{}: `{key}`", v.source_of(key)))?;
                 let (c, _) =
                     ComplianceMatrix::from_fe(&grid, &fe.nodes.z_m, &fe.nodes.s_m, &fe.matrix.values, 0.1 * grid.dz())
                         .map_err(|e| anyhow::anyhow!("{file}: `{key}` ({}): {e}", path.display()))?;
@@ -679,11 +679,28 @@ mod tests {
         assert!(e.contains(&MAX_DENSE_NODES.to_string()), "{e}");
     }
 
-    /// Every shipped case and grid base reads under the stricter rules
-    /// (keys that do not apply, table ranges, oil temperatures).
+    /// The shipped case and every run of every shipped grid read and build
+    /// under the stricter rules (keys that do not apply, table ranges, oil
+    /// temperatures), as `pfric sweep` checks them before it runs.
     #[test]
-    fn shipped_cases_read_and_build() {
+    fn shipped_cases_and_grids_read_and_build() {
         let v = crate::keys::read(KEYS, &shipped_case(), &[]).unwrap();
         build(&v).unwrap();
+        let cases = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases");
+        let mut grids = vec![cases.join("fig4-39.toml")];
+        for dir in [cases.join("thesis"), cases.join("thesis/ci")] {
+            for entry in std::fs::read_dir(dir).unwrap() {
+                let p = entry.unwrap().path();
+                if p.extension().is_some_and(|e| e == "toml") {
+                    grids.push(p);
+                }
+            }
+        }
+        assert!(grids.len() >= 19, "{grids:?}");
+        for g in grids {
+            let grid = pfric_sweep::Grid::read(&g).unwrap();
+            let keys = crate::sweep::EngineKeys::new(&grid.base).unwrap();
+            grid.plan(&keys).unwrap_or_else(|e| panic!("{}: {e}", g.display()));
+        }
     }
 }
