@@ -5,18 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-mod compliance_io;
-mod cycle;
-mod cycle_case;
-mod cycle_output;
-mod film;
-mod input;
-mod keys;
-mod oil;
-mod plot;
-mod report;
-mod sweep;
-mod sweep_plot;
+use pfric_cli::{cycle, film, oil, report, sweep};
 
 #[derive(Parser, Debug)]
 #[command(name = "pfric", version, about = "Piston-skirt friction over an engine cycle")]
