@@ -551,6 +551,11 @@ pub struct Snapshot {
     pub film_fraction: Vec<f64>,
     /// Contact pressure per node, Pa.
     pub contact_pressure: Vec<f64>,
+    /// The film's axial shear stress on the skirt per node, Pa along +z
+    /// (down): minus the liner's wall shear, whose integral over the side is
+    /// the row's `hydro_friction` (the pressure terms of the momentum
+    /// balance add no force, see [`SkirtOde`]'s friction).
+    pub shear_stress: Vec<f64>,
 }
 
 /// Cycle figures (MODEL.md Section 10).
@@ -664,6 +669,12 @@ pub trait CycleObserver {
     fn cycle_done(&mut self, cycle: usize, change: f64) {
         let _ = (cycle, change);
     }
+    /// Asked after each output row, after `progress`: false stops the run
+    /// there with [`CycleError::Cancelled`] (a caller that saw Ctrl-C; the
+    /// driver itself never looks at signals).
+    fn keep_going(&mut self) -> bool {
+        true
+    }
 }
 
 /// An observer that ignores everything.
@@ -676,6 +687,14 @@ pub enum CycleError {
     /// Bad input.
     #[error(transparent)]
     Input(#[from] DynamicsError),
+    /// The observer asked to stop ([`CycleObserver::keep_going`]).
+    #[error("cancelled in cycle {cycle} at crank angle {ca_deg:.0} deg")]
+    Cancelled {
+        /// Cycle, 1-based.
+        cycle: usize,
+        /// Crank angle of the last output row, degrees.
+        ca_deg: f64,
+    },
     /// The integrator failed (with the crank angle and cycle).
     #[error("cycle {cycle}, crank angle {ca_deg:.2} deg")]
     Integrator {
@@ -1797,11 +1816,17 @@ pub fn run(
                                 pressure: side.solver.pressure().to_vec(),
                                 film_fraction: side.solver.film_fraction().to_vec(),
                                 contact_pressure: side.contact.clone(),
+                                shear_stress: (0..g.nx * g.ny)
+                                    .map(|k| -side.solver.shear_stress(k % g.nx, k / g.nx).0)
+                                    .collect(),
                             });
                         }
                     }
                 }
                 observer.progress(cycle, ca);
+                if !observer.keep_going() {
+                    return Err(CycleError::Cancelled { cycle, ca_deg: ca });
+                }
                 k_out += 1;
             }
             if k_out > n_out {
