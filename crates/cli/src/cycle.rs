@@ -1,4 +1,4 @@
-//! `pfric cycle CASE.toml [--out DIR] [--set key=value]... [--snapshots 380,410] [--quiet]`
+//! `pfric cycle CASE.toml [--out DIR] [--set key=value]... [--snapshots 380,410] [--vtk] [--quiet]`
 //!
 //! Reads an engine case, runs cycles until periodic and writes the last
 //! cycle's table, summary, field snapshots and pictures. The progress bar
@@ -34,6 +34,10 @@ pub struct CycleArgs {
     /// Picture formats, comma separated (svg, png; empty: none).
     #[arg(long, value_name = "FMT,...", value_delimiter = ',', default_value = "svg,png")]
     pub formats: Vec<String>,
+    /// Also write the films for ParaView: skirt.pvd and vtk/skirt_<ca>deg.vtu
+    /// at every output crank angle, or at --snapshots when given.
+    #[arg(long)]
+    pub vtk: bool,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -162,6 +166,31 @@ pub fn run_case(
     Ok(Attempt { values, case, result, retried_from: Some((grid, error_chain(&first))) })
 }
 
+/// summary.json's keys about the run rather than the cycle: `case`,
+/// `case_file`, `wall_s`, `inputs` (the keys given) and, after a retry,
+/// `first_attempt` (the caller adds `status`).
+pub fn summary_extra(
+    values: &keys::Values,
+    case_name: &str,
+    wall_s: f64,
+    first_attempt: Option<serde_json::Value>,
+) -> serde_json::Map<String, serde_json::Value> {
+    let mut extra = serde_json::Map::new();
+    extra.insert("case".into(), case_name.into());
+    extra.insert("case_file".into(), values.file.display().to_string().into());
+    extra.insert("wall_s".into(), wall_s.into());
+    let given: serde_json::Map<String, serde_json::Value> = values
+        .given()
+        .iter()
+        .map(|(k, v)| (k.to_string(), serde_json::to_value(v).unwrap_or(serde_json::Value::Null)))
+        .collect();
+    extra.insert("inputs".into(), given.into());
+    if let Some(first) = first_attempt {
+        extra.insert("first_attempt".into(), first);
+    }
+    extra
+}
+
 /// Runs `pfric cycle`.
 pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
     let sets = parse_sets(&args.set)?;
@@ -173,6 +202,13 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
     let values = keys::read(KEYS, &args.case, &sets)?;
     let mut case = build(&values)?;
     case.options.snapshots_deg = args.snapshots.clone();
+    // ParaView's frames without --snapshots: the fields at every output row
+    // (only the frames are written; the snapshot CSVs and maps stay as asked).
+    let every_row = args.vtk && args.snapshots.is_empty();
+    if every_row {
+        let step = case.options.output_step_deg;
+        case.options.snapshots_deg = (0..=(720.0 / step).round() as usize).map(|k| k as f64 * step).collect();
+    }
     let formats: Vec<&str> = args.formats.iter().map(|s| s.trim()).filter(|s| !s.is_empty()).collect();
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&case.name));
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
@@ -194,20 +230,8 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
     if let Some(b) = &progress.bar {
         b.finish_and_clear();
     }
-    let mut extra = serde_json::Map::new();
-    extra.insert("case".into(), case.name.clone().into());
-    extra.insert("case_file".into(), values.file.display().to_string().into());
-    extra.insert("wall_s".into(), wall.into());
-    let given: serde_json::Map<String, serde_json::Value> = values
-        .given()
-        .iter()
-        .map(|(k, v)| (k.to_string(), serde_json::to_value(v).unwrap_or(serde_json::Value::Null)))
-        .collect();
-    extra.insert("inputs".into(), given.into());
-    if let Some(first) = first_attempt {
-        extra.insert("first_attempt".into(), first);
-    }
-    let result = match result {
+    let mut extra = summary_extra(&values, &case.name, wall, first_attempt);
+    let mut result = match result {
         Ok(r) => r,
         Err(e) => {
             // Keep what was computed: the failing cycle's rows so far go to
@@ -248,6 +272,15 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
         }
     };
     extra.insert("status".into(), if result.summary.periodic { "ok" } else { "not-periodic" }.into());
+    let frames = if args.vtk {
+        let written = crate::vtk::write_vtk(&dir, &case.engine, &result.rows, &result.snapshots)?;
+        if every_row {
+            result.snapshots.clear();
+        }
+        Some(written)
+    } else {
+        None
+    };
     write_cycle_csv(&dir.join("cycle.csv"), &result)?;
     write_summary_json(&dir.join("summary.json"), &result, extra.clone())?;
     let snaps = write_snapshots(&dir, &result)?;
@@ -318,6 +351,9 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
         eprintln!("warning: {}: {warning}", values.file.display());
     }
     writeln!(out, "  wrote cycle.csv, summary.json, {} snapshot files, {} pictures", snaps.len(), pictures.len())?;
+    if let Some((pvd, n)) = frames {
+        writeln!(out, "  wrote {} with {n} frames for ParaView", pvd.display())?;
+    }
     Ok(())
 }
 

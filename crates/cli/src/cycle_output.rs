@@ -73,7 +73,8 @@ const SIDE_COLUMNS: [&str; 12] = [
 ];
 
 /// Columns of a snapshot file, in node order.
-const SNAPSHOT_COLUMNS: [&str; 6] = ["z_mm", "s_mm", "gap_um", "pressure_mpa", "film_fraction", "contact_pressure_mpa"];
+pub const SNAPSHOT_COLUMNS: [&str; 7] =
+    ["z_mm", "s_mm", "gap_um", "pressure_mpa", "film_fraction", "contact_pressure_mpa", "shear_stress_kpa"];
 
 /// Size of a crank-angle chart, pixels.
 const CHART_SIZE: (u32, u32) = (1000, 600);
@@ -112,21 +113,26 @@ fn side_values(side: &SideRow) -> [f64; 12] {
     ]
 }
 
-/// One row of the cycle table, in header order.
-fn cycle_csv_record(row: &CycleRow) -> Vec<String> {
+/// One row of the cycle table as numbers, in header order and units.
+pub fn cycle_row_values(row: &CycleRow) -> Vec<f64> {
     let mut values = vec![row.ca_deg, row.e_t * UM_PER_M, row.e_b * UM_PER_M];
     for side in &row.sides {
         values.extend(side_values(side));
     }
     values.push(row.balance_residual);
     values.push(row.dh_over_h);
-    values.into_iter().map(number).collect()
+    values
+}
+
+/// One row of the cycle table, in header order.
+fn cycle_csv_record(row: &CycleRow) -> Vec<String> {
+    cycle_row_values(row).into_iter().map(number).collect()
 }
 
 /// A number as CSV text: plain decimals for moderate magnitudes, exponent
 /// form for very small or very large ones; always the shortest text that
 /// reads back to the same `f64` (`inf`, `NaN` as Rust spells them).
-fn number(v: f64) -> String {
+pub(crate) fn number(v: f64) -> String {
     let a = v.abs();
     if v == 0.0 || !v.is_finite() || (1e-4..1e15).contains(&a) {
         format!("{v}")
@@ -277,7 +283,7 @@ pub fn snapshot_stem(snapshot: &Snapshot) -> String {
 }
 
 /// Checks that a snapshot's fields fit its `nx x ny` grid.
-fn check_snapshot(snapshot: &Snapshot) -> Result<()> {
+pub(crate) fn check_snapshot(snapshot: &Snapshot) -> Result<()> {
     let n = snapshot.nx * snapshot.ny;
     let lengths = [
         ("z", snapshot.z.len(), snapshot.nx),
@@ -286,6 +292,7 @@ fn check_snapshot(snapshot: &Snapshot) -> Result<()> {
         ("pressure", snapshot.pressure.len(), n),
         ("film_fraction", snapshot.film_fraction.len(), n),
         ("contact_pressure", snapshot.contact_pressure.len(), n),
+        ("shear_stress", snapshot.shear_stress.len(), n),
     ];
     for (field, len, expected) in lengths {
         if len != expected {
@@ -304,7 +311,8 @@ fn check_snapshot(snapshot: &Snapshot) -> Result<()> {
 /// folder is created if missing), with one row per node in the grid's order
 /// (z fastest) and the columns `z_mm` (from the skirt top, down), `s_mm`
 /// (arc from the side's centre), `gap_um`, `pressure_mpa` (film),
-/// `film_fraction`, `contact_pressure_mpa`. A snapshot whose side and crank
+/// `film_fraction`, `contact_pressure_mpa`, `shear_stress_kpa` (the film's
+/// axial shear on the skirt, + down). A snapshot whose side and crank
 /// angle repeat an earlier one's is the same field and is written once.
 /// Returns the files written.
 pub fn write_snapshots(dir: &Path, result: &CycleResult) -> Result<Vec<PathBuf>> {
@@ -330,6 +338,7 @@ pub fn write_snapshots(dir: &Path, result: &CycleResult) -> Result<Vec<PathBuf>>
                     number(snapshot.pressure[k] * MPA_PER_PA),
                     number(snapshot.film_fraction[k]),
                     number(snapshot.contact_pressure[k] * MPA_PER_PA),
+                    number(snapshot.shear_stress[k] * KPA_PER_PA),
                 ])?;
             }
         }
@@ -937,7 +946,8 @@ mod tests {
         let pressure = (0..n).map(|k| 1.0e6 * ((k % nx) as f64 * 0.7).sin().max(0.0)).collect();
         let film_fraction = (0..n).map(|k| if k % 3 == 0 { 0.6 } else { 1.0 }).collect();
         let contact_pressure = (0..n).map(|k| if k % nx == 0 { 3.0e6 } else { 0.0 }).collect();
-        Snapshot { ca_deg, side, nx, ny, z, s, gap, pressure, film_fraction, contact_pressure }
+        let shear_stress = (0..n).map(|k| 2.0e4 - 1.0e3 * (k % nx) as f64).collect();
+        Snapshot { ca_deg, side, nx, ny, z, s, gap, pressure, film_fraction, contact_pressure, shear_stress }
     }
 
     /// A hand-built cycle: rows every 10 deg over 0..=720, two snapshots.
@@ -1226,11 +1236,12 @@ mod tests {
                 assert_relative_eq!(r[3], snap.pressure[k] * 1e-6, max_relative = 1e-12);
                 assert_relative_eq!(r[4], snap.film_fraction[k]);
                 assert_relative_eq!(r[5], snap.contact_pressure[k] * 1e-6, max_relative = 1e-12);
+                assert_relative_eq!(r[6], snap.shear_stress[k] * 1e-3, max_relative = 1e-12);
             }
         }
         // Node (0, 0): z = 0, s = -25 mm, gap 4 um, contact pressure 3 MPa.
         let (_, rows) = read_csv(&files[0]);
-        assert_eq!(rows[0], [0.0, -25.0, 4.0, 0.0, 0.6, 3.0]);
+        assert_eq!(rows[0], [0.0, -25.0, 4.0, 0.0, 0.6, 3.0, 20.0]);
     }
 
     #[test]

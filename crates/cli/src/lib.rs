@@ -15,3 +15,4 @@ pub mod plot;
 pub mod report;
 pub mod sweep;
 pub mod sweep_plot;
+pub mod vtk;
