@@ -37,6 +37,10 @@ def test_cycle_table_equals_cycle_csv(cli_run, py_run):
         rows = list(csv.reader(f))
     header, values = rows[0], np.array(rows[1:], dtype=float)
     assert list(py_run.columns) == header
+    # CI installs pandas (optional for users): the table is then a DataFrame.
+    import pandas
+
+    assert isinstance(py_run.cycle, pandas.DataFrame) and list(py_run.cycle.columns) == header
     assert len(py_run.cycle["ca_deg"]) == 721
     for i, name in enumerate(header):
         # cycle.csv writes the shortest text that reads back to the same f64.
@@ -77,6 +81,22 @@ def test_snapshot_fields_have_the_grid_shape_and_the_csv_units(cli_run, py_run):
         assert snap.z_mm[-1] - snap.z_mm[0] <= 90.0 + 1e-9
         assert abs(snap.s_mm[-1] - snap.s_mm[0]) <= 76.0 * math.radians(60.0) + 1e-9
         assert np.all((snap.film_fraction >= 0.0) & (snap.film_fraction <= 1.0 + 1e-12))
+        # The shear stress (kPa) over the side's trapezoidal node areas (mm^2)
+        # is the row's hydro_friction_n: the cycle integrates the same
+        # nodes with the same weights, so only round-off parts them.
+        force = np.sum(snap.shear_stress_kpa * 1e3 * np.outer(trapezoid(snap.s_mm), trapezoid(snap.z_mm)) * 1e-6)
+        expected = np.asarray(table[f"{snap.side}_hydro_friction_n"])[row]
+        assert abs(expected) > 1.0
+        assert force == pytest.approx(expected, rel=1e-9)
+
+
+def trapezoid(x):
+    """Trapezoidal weights of the nodes `x`."""
+    w = np.zeros_like(x)
+    d = np.diff(x)
+    w[:-1] += d / 2
+    w[1:] += d / 2
+    return np.abs(w)
 
 
 def test_a_case_dict_runs_as_its_file():
@@ -135,3 +155,14 @@ def test_ctrl_c_stops_a_run_and_raises_keyboard_interrupt():
     assert elapsed < 1.5, elapsed
     # The interpreter is fine afterwards: the next run completes.
     assert pfric.cycle(CASE, set=COARSE).summary["status"] == "ok"
+
+
+def test_without_pandas_the_cycle_is_a_dict_of_numpy_arrays(monkeypatch):
+    import sys
+
+    # `import pandas` raises ImportError while the entry is None.
+    monkeypatch.setitem(sys.modules, "pandas", None)
+    r = pfric.cycle(CASE, set={**COARSE, "solver.max_cycles": 1})
+    assert isinstance(r.cycle, dict) and set(r.cycle) == set(r.columns)
+    assert all(isinstance(v, np.ndarray) and v.shape == (721,) for v in r.cycle.values())
+    assert r.summary["status"] == "not-periodic"
