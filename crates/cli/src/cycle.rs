@@ -352,7 +352,7 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
     }
     writeln!(out, "  wrote cycle.csv, summary.json, {} snapshot files, {} pictures", snaps.len(), pictures.len())?;
     if let Some((pvd, n)) = frames {
-        writeln!(out, "  wrote {} with {n} frames for ParaView", pvd.display())?;
+        writeln!(out, "  wrote {} with {n} frame{} for ParaView", pvd.display(), if n == 1 { "" } else { "s" })?;
     }
     Ok(())
 }

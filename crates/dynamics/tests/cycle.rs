@@ -284,3 +284,32 @@ fn elastic_squeeze_changes_the_cycle_and_keeps_the_balances() {
         }
     }
 }
+
+/// An observer that stops after `rows` output rows.
+struct StopAfter {
+    rows: usize,
+    seen: Vec<(usize, f64)>,
+}
+
+impl pfric_dynamics::cycle::CycleObserver for StopAfter {
+    fn progress(&mut self, cycle: usize, ca_deg: f64) {
+        self.seen.push((cycle, ca_deg));
+    }
+    fn keep_going(&mut self) -> bool {
+        self.seen.len() < self.rows
+    }
+}
+
+/// An observer's `keep_going` = false stops the run at that row, with the
+/// cycle and crank angle of the last row in the error (a caller's Ctrl-C).
+#[test]
+fn an_observer_stops_the_run_at_a_row() {
+    let mut observer = StopAfter { rows: 10, seen: Vec::new() };
+    let err = run(&case(), &CycleOptions::default(), &mut observer).unwrap_err();
+    assert!(
+        matches!(err, pfric_dynamics::cycle::CycleError::Cancelled { cycle: 1, ca_deg } if ca_deg == 9.0),
+        "{err:?}"
+    );
+    assert_eq!(observer.seen.len(), 10);
+    assert_eq!(err.to_string(), "cancelled in cycle 1 at crank angle 9 deg");
+}
