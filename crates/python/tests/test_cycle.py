@@ -99,13 +99,14 @@ def trapezoid(x):
     return np.abs(w)
 
 
-def test_a_case_dict_runs_as_its_file():
+def test_a_case_dict_runs_as_its_file(monkeypatch):
     import tomllib
 
     with open(CASE, "rb") as f:
         case = tomllib.load(f)
-    # The liner-temperature table and any other file is relative to the case's folder.
-    os.chdir(CASE.parent)
+    # A dict's relative file paths are taken from the current folder; the
+    # case file's are from its own folder: the two agree from there.
+    monkeypatch.chdir(CASE.parent)
     from_dict = pfric.cycle(case, set=COARSE).summary
     from_file = pfric.cycle(CASE, set=COARSE).summary
     assert from_dict["case_file"] == "<case dict>"
@@ -166,3 +167,17 @@ def test_without_pandas_the_cycle_is_a_dict_of_numpy_arrays(monkeypatch):
     assert isinstance(r.cycle, dict) and set(r.cycle) == set(r.columns)
     assert all(isinstance(v, np.ndarray) and v.shape == (721,) for v in r.cycle.values())
     assert r.summary["status"] == "not-periodic"
+
+
+def test_a_dict_takes_its_files_from_the_current_folder(monkeypatch, tmp_path):
+    """A case dict's relative file paths are taken from the current folder
+    (a file's from its own folder): a missing gas table is named there."""
+    import tomllib
+
+    with open(CASE, "rb") as f:
+        case = tomllib.load(f)
+    case["gas"] = {"source": "table", "table": "cylinder.csv"}
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(pfric.PfricError) as e:
+        pfric.cycle(case, set=COARSE)
+    assert str(tmp_path / "cylinder.csv") in str(e.value)
