@@ -16,6 +16,7 @@ use pfric_dynamics::cycle::{run, CycleError, CycleObserver, CycleResult};
 use crate::cycle_case::{build, KEYS};
 use crate::cycle_output::{summary_json, write_cycle_csv, write_plots, write_snapshots, write_summary_json};
 use crate::keys;
+use crate::out_dir::{pid_tag, Staged};
 
 /// Arguments of `pfric cycle`.
 #[derive(clap::Args, Debug)]
@@ -175,7 +176,11 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
     case.options.snapshots_deg = args.snapshots.clone();
     let formats: Vec<&str> = args.formats.iter().map(|s| s.trim()).filter(|s| !s.is_empty()).collect();
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&case.name));
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    // Written beside `dir` and renamed into place when complete: `dir` keeps
+    // the previous run's outputs until then (refused now, before the run,
+    // if it holds files pfric did not write).
+    let staged = Staged::begin(&dir, &pid_tag())?;
+    let stage = staged.path().to_path_buf();
     let bar = (!args.quiet).then(|| {
         let b = ProgressBar::new((case.options.max_cycles * 720) as u64);
         b.set_style(
@@ -220,14 +225,16 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
                 if !partial_rows.is_empty() {
                     let partial =
                         pfric_dynamics::cycle::CycleResult { rows: partial_rows.to_vec(), ..Default::default() };
-                    write_cycle_csv(&dir.join("cycle.csv"), &partial)?;
+                    write_cycle_csv(&stage.join("cycle.csv"), &partial)?;
                     failed.insert("incomplete_rows".into(), partial_rows.len().into());
                     failed.insert("incomplete_cycle".into(), cycle.into());
                 }
             }
             failed.extend(extra);
-            let path = dir.join("summary.json");
-            std::fs::write(&path, serde_json::to_string_pretty(&serde_json::Value::Object(failed))?)?;
+            let path = stage.join("summary.json");
+            let text = serde_json::to_string_pretty(&serde_json::Value::Object(failed))? + "\n";
+            pfric_sweep::write_file(&path, text.as_bytes()).with_context(|| format!("writing {}", path.display()))?;
+            staged.commit()?;
             let retry = match &retried_from {
                 Some((first, _)) => {
                     let grid = film_grid(&values);
@@ -249,10 +256,12 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
         }
     };
     extra.insert("status".into(), if result.summary.periodic { "ok" } else { "not-periodic" }.into());
-    write_cycle_csv(&dir.join("cycle.csv"), &result)?;
-    write_summary_json(&dir.join("summary.json"), &result, extra.clone())?;
-    let snaps = write_snapshots(&dir, &result)?;
-    let pictures = if formats.is_empty() { Vec::new() } else { write_plots(&dir, &result, &formats)? };
+    write_cycle_csv(&stage.join("cycle.csv"), &result)?;
+    let snaps = write_snapshots(&stage, &result)?;
+    let pictures = if formats.is_empty() { Vec::new() } else { write_plots(&stage, &result, &formats)? };
+    // summary.json last: the record that the run finished.
+    write_summary_json(&stage.join("summary.json"), &result, extra.clone())?;
+    staged.commit()?;
     let s = summary_json(&result, extra);
     let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
     writeln!(out, "pfric cycle {}  ->  {}", values.file.display(), dir.display())?;

@@ -438,6 +438,15 @@ pub fn build(v: &Values) -> Result<CycleCase> {
     let name = v.text_opt("case.name").map(str::to_string).unwrap_or_else(|| {
         v.file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "case".into())
     });
+    // The name is the default output folder out/<name>/: one folder name,
+    // never a path out of out/ (as `grid.name`).
+    if name.trim().is_empty() || name.contains(['/', '\\']) || name == "." || name == ".." {
+        bail!(
+            "{}: `case.name` = {name:?}: must be a folder name (not empty, no `/` or `\\`, not `.` or `..`): it names \
+             the output folder out/<name>/",
+            v.file.display()
+        );
+    }
     let thermal = if v.bool("thermal.enabled") {
         let liner = skirt_oil.clone();
         Some(Thermal {

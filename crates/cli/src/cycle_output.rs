@@ -32,6 +32,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Context, Result};
 use pfric_dynamics::cycle::{CycleResult, CycleRow, SideRow, Snapshot};
+use pfric_sweep::OutputFile;
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
@@ -138,13 +139,21 @@ fn number(v: f64) -> String {
 /// Writes the cycle table: one row per output crank angle of the last
 /// cycle, columns as [`cycle_csv_header`].
 pub fn write_cycle_csv(path: &Path, result: &CycleResult) -> Result<()> {
-    let mut w = csv::Writer::from_path(path).with_context(|| format!("creating {}", path.display()))?;
-    w.write_record(cycle_csv_header())?;
+    let mut w = csv_writer(path)?;
+    let writing = || format!("writing {}", path.display());
+    w.write_record(cycle_csv_header()).with_context(writing)?;
     for row in &result.rows {
-        w.write_record(cycle_csv_record(row))?;
+        w.write_record(cycle_csv_record(row)).with_context(writing)?;
     }
-    w.flush().with_context(|| format!("writing {}", path.display()))?;
+    w.flush().with_context(writing)?;
     Ok(())
+}
+
+/// A CSV writer on a new file `path` (through the output layer, whose
+/// errors name the file).
+pub fn csv_writer(path: &Path) -> Result<csv::Writer<OutputFile>> {
+    let file = OutputFile::create(path, path).with_context(|| format!("creating {}", path.display()))?;
+    Ok(csv::Writer::from_writer(file))
 }
 
 /// A JSON number, or `null` where JSON has none (infinite or NaN: the
@@ -257,7 +266,7 @@ pub fn summary_json(result: &CycleResult, extra: Map<String, Value>) -> Value {
 pub fn write_summary_json(path: &Path, result: &CycleResult, extra: Map<String, Value>) -> Result<()> {
     let mut text = serde_json::to_string_pretty(&summary_json(result, extra))?;
     text.push('\n');
-    std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))
+    pfric_sweep::write_file(path, text.as_bytes()).with_context(|| format!("writing {}", path.display()))
 }
 
 /// A crank angle as file-name text: `360`, `372.5` (at most three decimals).
@@ -318,8 +327,9 @@ pub fn write_snapshots(dir: &Path, result: &CycleResult) -> Result<Vec<PathBuf>>
         }
         check_snapshot(snapshot)?;
         let path = dir.join(format!("snapshot_{stem}.csv"));
-        let mut w = csv::Writer::from_path(&path).with_context(|| format!("creating {}", path.display()))?;
-        w.write_record(SNAPSHOT_COLUMNS)?;
+        let mut w = csv_writer(&path)?;
+        let writing = || format!("writing {}", path.display());
+        w.write_record(SNAPSHOT_COLUMNS).with_context(writing)?;
         for j in 0..snapshot.ny {
             for i in 0..snapshot.nx {
                 let k = j * snapshot.nx + i;
@@ -330,10 +340,11 @@ pub fn write_snapshots(dir: &Path, result: &CycleResult) -> Result<Vec<PathBuf>>
                     number(snapshot.pressure[k] * MPA_PER_PA),
                     number(snapshot.film_fraction[k]),
                     number(snapshot.contact_pressure[k] * MPA_PER_PA),
-                ])?;
+                ])
+                .with_context(writing)?;
             }
         }
-        w.flush().with_context(|| format!("writing {}", path.display()))?;
+        w.flush().with_context(writing)?;
         written.push(path);
     }
     Ok(written)

@@ -151,6 +151,16 @@ impl Values {
             _ => None,
         }
     }
+    /// Every file the case names (the values of its path keys), in key order.
+    pub fn files(&self) -> Vec<&Path> {
+        self.values
+            .values()
+            .filter_map(|v| match v {
+                Value::Path(p) => Some(p.as_path()),
+                _ => None,
+            })
+            .collect()
+    }
     /// The keys as given, in the file's units (for records of a run).
     pub fn given(&self) -> &BTreeMap<&'static str, toml::Value> {
         &self.given

@@ -13,13 +13,39 @@ mod film;
 mod input;
 mod keys;
 mod oil;
+mod out_dir;
 mod plot;
 mod report;
 mod sweep;
 mod sweep_plot;
 
+/// Exit code of a command that finished but whose runs partly failed
+/// (`pfric sweep` without `--allow-failed-runs`).
+pub const EXIT_RUNS_FAILED: u8 = 1;
+/// Exit code of an error: bad input or arguments, a failed cycle, a file
+/// that cannot be read or written, a refused or locked folder.
+pub const EXIT_ERROR: u8 = 2;
+
+/// An outcome that is not an error but exits non-zero: its message goes to
+/// stderr as it is, and the process exits with `code`.
+#[derive(Debug, thiserror::Error)]
+#[error("{message}")]
+pub struct Exit {
+    /// The exit code.
+    pub code: u8,
+    /// What to say.
+    pub message: String,
+}
+
 #[derive(Parser, Debug)]
-#[command(name = "pfric", version, about = "Piston-skirt friction over an engine cycle")]
+#[command(
+    name = "pfric",
+    version,
+    about = "Piston-skirt friction over an engine cycle",
+    after_help = "Exit codes: 0 success; 1 a sweep finished but some of its runs failed (their errors are in \
+                  sweep.csv; `pfric sweep --allow-failed-runs` exits 0); 2 an error (bad input or arguments, a failed \
+                  cycle, a file that cannot be read or written, a refused or locked output folder)."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -56,9 +82,15 @@ fn main() -> ExitCode {
     let _ = out.flush();
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::from(2)
-        }
+        Err(e) => match e.downcast_ref::<Exit>() {
+            Some(exit) => {
+                eprintln!("pfric: {}", exit.message);
+                ExitCode::from(exit.code)
+            }
+            None => {
+                eprintln!("error: {e:#}");
+                ExitCode::from(EXIT_ERROR)
+            }
+        },
     }
 }

@@ -36,6 +36,7 @@ use pfric_dynamics::lubricant::OilLibrary;
 use serde::Deserialize;
 
 use crate::plot::{render, LineChart, Series};
+use pfric_sweep::{Completion, COMPLETE_FILE};
 
 /// Arguments of `pfric report`.
 #[derive(clap::Args, Debug)]
@@ -96,6 +97,25 @@ struct Study {
     dir: PathBuf,
     manifest: Manifest,
     rows: Vec<Row>,
+    /// Runs of the grid that sweep.csv lacks (a stopped sweep, a shard, a
+    /// merge without every shard).
+    missing: Vec<usize>,
+    /// Whether the command that wrote the folder finished
+    /// (`sweep-complete.json`).
+    finished: bool,
+}
+
+impl Study {
+    /// The note of a partial or unfinished sweep, for every title; empty for
+    /// a complete one.
+    fn partial_note(&self) -> String {
+        let total = self.rows.len() + self.missing.len();
+        match (self.missing.is_empty(), self.finished) {
+            (true, true) => String::new(),
+            (false, _) => format!(" (partial: {} of {total} runs)", self.rows.len()),
+            (true, false) => " (unfinished sweep)".into(),
+        }
+    }
 }
 
 /// The figures every row of the tables shows: column, header, decimals.
@@ -150,7 +170,11 @@ fn read_study(dir: &Path) -> Result<Study> {
     let manifest: Manifest =
         serde_json::from_str(&text).with_context(|| format!("{}: not a pfric sweep manifest", json_path.display()))?;
     let csv_path = dir.join("sweep.csv");
-    let mut reader = csv::Reader::from_path(&csv_path).with_context(|| format!("reading {}", csv_path.display()))?;
+    let bytes = std::fs::read(&csv_path).with_context(|| format!("reading {}", csv_path.display()))?;
+    // A last line without its newline is a row cut short (a kill, a full
+    // disk): not a run's row; `--resume` drops it too.
+    let whole_lines = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    let mut reader = csv::Reader::from_reader(&bytes[..whole_lines]);
     let headers = reader.headers().with_context(|| format!("{}: no header line", csv_path.display()))?.clone();
     for need in ["run_id", "label", "status", "error"] {
         if !headers.iter().any(|h| h == need) {
@@ -174,7 +198,13 @@ fn read_study(dir: &Path) -> Result<Study> {
     if rows.windows(2).any(|w| w[0].run_id == w[1].run_id) {
         bail!("{}: a run id appears twice", csv_path.display());
     }
-    Ok(Study { dir: dir.to_path_buf(), manifest, rows })
+    if let Some(r) = rows.iter().find(|r| !manifest.runs.iter().any(|m| m.id == r.run_id)) {
+        bail!("{}: run_id {} is not a run of the grid in {}", csv_path.display(), r.run_id, json_path.display());
+    }
+    let missing: Vec<usize> =
+        manifest.runs.iter().map(|m| m.id).filter(|id| rows.binary_search_by_key(id, |r| r.run_id).is_err()).collect();
+    let finished = Completion::read(dir)?.is_some();
+    Ok(Study { dir: dir.to_path_buf(), manifest, rows, missing, finished })
 }
 
 /// The sweep folders named by `dirs`: each itself, or its sub-folders with a sweep.json.
@@ -494,10 +524,29 @@ fn escape(text: &str) -> String {
 fn study_table(study: &Study) -> String {
     let m = &study.manifest;
     let mut s = String::new();
-    let _ = writeln!(s, "## {}\n", m.name);
+    let _ = writeln!(s, "## {}{}\n", m.name, study.partial_note());
     let ok = study.rows.iter().filter(|r| r.ok()).count();
     let _ =
         writeln!(s, "Design `{}`; {} runs, {} ok, {} failed.\n", m.design, study.rows.len(), ok, study.rows.len() - ok);
+    if !study.missing.is_empty() {
+        let ids: Vec<String> = study.missing.iter().take(20).map(|i| i.to_string()).collect();
+        let _ = writeln!(
+            s,
+            "**Partial sweep: {} of the grid's {} runs are missing** (run {}{}); the figures above are not the whole \
+             grid's.\n",
+            study.missing.len(),
+            study.rows.len() + study.missing.len(),
+            ids.join(", "),
+            if study.missing.len() > 20 { ", ..." } else { "" }
+        );
+    }
+    if !study.finished {
+        let _ = writeln!(
+            s,
+            "**Unfinished sweep**: its folder has no `{COMPLETE_FILE}`: the command that wrote it was stopped or cut \
+             short (`pfric sweep --resume` completes it), is still running, or is a pfric older than the marker.\n"
+        );
+    }
     let axis_cols: Vec<&str> = m.axes.iter().map(|a| a.key.as_str()).collect();
     // Keys set by points (columns between `label` and the first figure).
     let mut point_cols: Vec<String> = Vec::new();
@@ -581,21 +630,32 @@ pub fn run(args: &ReportArgs, out: &mut dyn Write) -> Result<()> {
     for study in &studies {
         tables.push_str(&study_table(study));
         let name = &study.manifest.name;
-        let charts = study_charts(study, &oils);
+        let note = study.partial_note();
+        if !note.is_empty() {
+            writeln!(out, "{}: {name}{note}", study.dir.display())?;
+        }
+        // Every picture of a partial sweep says so in its title.
+        let titled = |mut charts: Vec<LineChart>| {
+            for c in &mut charts {
+                c.title.push_str(&note);
+            }
+            charts
+        };
+        let charts = titled(study_charts(study, &oils));
         for ext in &formats {
             if !charts.is_empty() {
                 let path = args.out.join(format!("{name}.{ext}"));
                 render(&charts, &path, (560 * charts.len() as u32, 420))?;
                 writeln!(out, "wrote {}", path.display())?;
             }
-            if let Some(cc) = cycle_charts(study)? {
+            if let Some(cc) = cycle_charts(study)?.map(titled) {
                 let path = args.out.join(format!("{name}_cycle.{ext}"));
                 render(&cc, &path, (560 * cc.len() as u32, 420))?;
                 writeln!(out, "wrote {}", path.display())?;
             }
-            if let Some(dh) = dh_chart(study)? {
+            if let Some(dh) = dh_chart(study)?.map(|c| titled(vec![c])) {
                 let path = args.out.join(format!("{name}_dh_over_h.{ext}"));
-                render(&[dh], &path, (900, 480))?;
+                render(&dh, &path, (900, 480))?;
                 writeln!(out, "wrote {}", path.display())?;
             }
         }
@@ -656,7 +716,7 @@ mod tests {
             row(0, "x=0", ["30", "15"], "20 x 10: skirt deformation did not converge"),
             row(1, "x=1", ["20", "10"], ""),
         ];
-        let study = Study { dir: PathBuf::new(), manifest, rows };
+        let study = Study { dir: PathBuf::new(), manifest, rows, missing: Vec::new(), finished: true };
         let table = study_table(&study);
         assert!(table.contains("| film grid | periodic | status |"), "{table}");
         assert!(table.contains("| 30 x 15 | true | ok |"), "{table}");

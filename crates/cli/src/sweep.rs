@@ -21,14 +21,16 @@ use toml::Value;
 
 use pfric_dynamics::cycle::{CycleResult, Silent};
 use pfric_sweep::{
-    merge, run as run_sweep, sensitivity, CaseKeys, Design, Figure, Figures, Grid, Manifest, Measure, Observer,
-    Options, RunSpec, Runner, Shard, Status, Table,
+    merge, run as run_sweep, sensitivity, CaseKeys, Completion, Design, Figure, Figures, Grid, Lock, Manifest, Measure,
+    Observer, Options, RunSpec, Runner, Shard, Status, Table,
 };
 
 use crate::cycle_case::{build, KEYS};
 use crate::cycle_output::{summary_json, write_cycle_csv, write_summary_json};
 use crate::keys;
+use crate::out_dir::Staged;
 use crate::sweep_plot::write_sensitivity_plots;
+use crate::{Exit, EXIT_RUNS_FAILED};
 
 /// Arguments of `pfric sweep`.
 #[derive(clap::Args, Debug)]
@@ -58,6 +60,9 @@ pub struct SweepArgs {
     /// Picture formats of the sensitivity plots, comma separated (svg, png; empty: none).
     #[arg(long, value_name = "FMT,...", value_delimiter = ',', default_value = "svg,png")]
     pub formats: Vec<String>,
+    /// Exit 0 even when runs failed (default: exit code 1, docs/sweep.md).
+    #[arg(long)]
+    pub allow_failed_runs: bool,
     /// Validate the grid and list its runs without running any.
     #[arg(long)]
     pub check: bool,
@@ -140,9 +145,12 @@ impl CaseKeys for EngineKeys {
         Ok(self.values.given().get(spec.path).cloned().or_else(|| default_value(spec)))
     }
 
-    fn check(&self, overrides: &[(String, Value)]) -> Result<(), String> {
+    fn check(&self, overrides: &[(String, Value)]) -> Result<Vec<PathBuf>, String> {
         let values = keys::read(KEYS, &self.base, &to_sets(overrides)).map_err(|e| format!("{e:#}"))?;
-        build(&values).map(|_| ()).map_err(|e| format!("{e:#}"))
+        build(&values).map_err(|e| format!("{e:#}"))?;
+        // The files the run reads (a path key naming no file is one the
+        // case does not use: building it would have failed otherwise).
+        Ok(values.files().into_iter().filter(|p| p.is_file()).map(Path::to_path_buf).collect())
     }
 }
 
@@ -210,9 +218,14 @@ impl EngineRunner {
         first_attempt: Option<Json>,
     ) -> Result<(), String> {
         let Some(root) = &self.keep else { return Ok(()) };
-        let dir = root.join(run.id.to_string());
-        let io = |e: anyhow::Error| format!("keeping run {} in {}: {e:#}", run.id, dir.display());
-        std::fs::create_dir_all(&dir).map_err(|e| io(e.into()))?;
+        let target = root.join(run.id.to_string());
+        let io = |e: anyhow::Error| format!("keeping run {} in {}: {e:#}", run.id, target.display());
+        std::fs::create_dir_all(root).map_err(|e| io(e.into()))?;
+        // Written whole beside runs/<id>/ and renamed into place: a kept run
+        // folder is complete or absent (the sweep holds the folder's lock, so
+        // the run id tells the writers apart).
+        let staged = Staged::begin(&target, "run").map_err(io)?;
+        let dir = staged.path().to_path_buf();
         let mut extra = Map::new();
         extra.insert("run_id".into(), run.id.into());
         extra.insert("label".into(), run.label.clone().into());
@@ -232,14 +245,20 @@ impl EngineRunner {
                 extra.insert("status".into(), "failed".into());
                 extra.insert("error".into(), msg.clone().into());
                 let text = serde_json::to_string_pretty(&Json::Object(extra)).expect("json");
-                std::fs::write(dir.join("summary.json"), text + "\n").map_err(|e| io(e.into()))?;
+                pfric_sweep::write_file(&dir.join("summary.json"), (text + "\n").as_bytes())
+                    .map_err(|e| io(e.into()))?;
             }
         }
-        Ok(())
+        staged.commit().map_err(io)
     }
 }
 
 impl Runner for EngineRunner {
+    /// With `--keep-runs`, an ok run without its complete folder is run again.
+    fn outputs_complete(&self, id: usize) -> bool {
+        self.keep.as_ref().is_none_or(|root| root.join(id.to_string()).join("summary.json").is_file())
+    }
+
     fn run(&self, run: &RunSpec) -> std::result::Result<Figures, String> {
         let sets = to_sets(&run.overrides);
         let values = keys::read(KEYS, &self.base, &sets).map_err(|e| format!("{e:#}"))?;
@@ -321,9 +340,34 @@ pub fn friction_measure() -> Measure {
     }
 }
 
+/// Whether `name` is a file [`write_outputs`] writes (the sensitivity
+/// table and its pictures), which a new write of the folder replaces.
+fn is_sensitivity_output(name: &str) -> bool {
+    let picture = name.ends_with(".svg") || name.ends_with(".png");
+    matches!(name, "sensitivity.csv" | "sensitivity.md" | "sensitivity.csv.tmp" | "sensitivity.md.tmp")
+        || (picture
+            && (name.starts_with("sensitivity.") || name.starts_with("tornado.") || name.starts_with("friction_")))
+}
+
+/// Removes the sensitivity table and pictures an earlier write of `dir`
+/// left, so that the folder never holds pictures of two sweeps (an earlier
+/// `--formats`, an earlier merge).
+fn clear_outputs(dir: &Path) -> Result<()> {
+    let entries = std::fs::read_dir(dir).with_context(|| format!("cannot list {}", dir.display()))?;
+    for entry in entries {
+        let entry = entry.with_context(|| format!("cannot list {}", dir.display()))?;
+        if entry.file_type().is_ok_and(|t| t.is_file()) && is_sensitivity_output(&entry.file_name().to_string_lossy()) {
+            std::fs::remove_file(entry.path()).with_context(|| format!("cannot remove {}", entry.path().display()))?;
+        }
+    }
+    Ok(())
+}
+
 /// Writes the sensitivity table and pictures of a complete one-at-a-time
-/// sweep into `dir`; returns the ranking lines to print.
+/// sweep into `dir` (after removing an earlier write's); returns the
+/// ranking lines to print.
 fn write_outputs(dir: &Path, manifest: &Manifest, table: &Table, formats: &[String]) -> Result<Vec<String>> {
+    clear_outputs(dir)?;
     if manifest.design != Design::OneAtATime {
         return Ok(Vec::new());
     }
@@ -369,10 +413,17 @@ pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<()> {
         Some(s) => Shard::parse(s).map_err(anyhow::Error::msg)?,
         None => Shard::ALL,
     };
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let jobs = match args.jobs {
         Some(0) => bail!("--jobs 0: at least one job is needed"),
+        Some(n) if n > cores => {
+            // Each run takes a core: more jobs than cores only share them
+            // (and thousands of threads stall the machine).
+            eprintln!("note: --jobs {n}: running {cores} at a time, one per core of this machine");
+            cores
+        }
         Some(n) => n,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        None => cores,
     };
     let grid = Grid::read(grid_path)?;
     let keys = EngineKeys::new(&grid.base).with_context(|| format!("{}: the base case", grid_path.display()))?;
@@ -394,6 +445,10 @@ pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<()> {
         }
         return Ok(());
     }
+    // One writer per folder for the whole command, sensitivity outputs and
+    // completion marker included (the sweep's own lock is this one, shared).
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let _lock = Lock::acquire(&dir, "pfric sweep")?;
     // Each run is single-threaded inside, so N jobs use N cores.
     faer::set_global_parallelism(faer::Par::Seq);
     let figures = figure_names();
@@ -430,7 +485,7 @@ pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<()> {
     writeln!(out, "pfric sweep {}  ->  {}", grid_path.display(), dir.display())?;
     writeln!(
         out,
-        "  {} design, {} runs{}: {} run now ({} failed){}{}, {:.1} s with {jobs} jobs",
+        "  {} design, {} runs{}: {} run now ({} failed){}{}, {:.1} s with {} jobs",
         plan.design.name(),
         report.total,
         if shard == Shard::ALL { String::new() } else { format!(" in shard {shard} of {}", plan.runs.len()) },
@@ -438,7 +493,8 @@ pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<()> {
         report.failed,
         if report.skipped > 0 { format!(", {} kept from before", report.skipped) } else { String::new() },
         if report.repaired { ", a half-written last line dropped" } else { "" },
-        report.wall_s
+        report.wall_s,
+        report.jobs
     )?;
     let failed_total = (0..report.table.rows.len()).filter(|&r| report.table.get(r, "status") != "ok").count();
     if failed_total > 0 {
@@ -446,10 +502,21 @@ pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<()> {
     }
     if shard != Shard::ALL {
         writeln!(out, "  shard {shard} done; join the shards' folders with `pfric sweep merge DIR...`")?;
-        return Ok(());
+    } else {
+        for line in write_outputs(&dir, &report.manifest, &report.table, &formats)? {
+            writeln!(out, "{line}")?;
+        }
     }
-    for line in write_outputs(&dir, &report.manifest, &report.table, &formats)? {
-        writeln!(out, "{line}")?;
+    // The last write: the folder is complete.
+    Completion::of("sweep", &report.manifest, &report.table).write(&dir)?;
+    if failed_total > 0 && !args.allow_failed_runs {
+        return Err(anyhow::Error::new(Exit {
+            code: EXIT_RUNS_FAILED,
+            message: format!(
+                "{failed_total} of {} runs failed (exit code {EXIT_RUNS_FAILED}; --allow-failed-runs exits 0)",
+                report.total
+            ),
+        }));
     }
     Ok(())
 }
@@ -459,7 +526,7 @@ fn run_merge(args: &MergeArgs, out: &mut dyn Write) -> Result<()> {
     let formats = crate::plot::picture_formats(&args.formats)?;
     let first = Manifest::read(args.dirs.first().context("name at least one sweep folder")?)?;
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&first.name));
-    let (manifest, table, missing) = merge(&args.dirs, &dir)?;
+    let (manifest, table, missing, _lock) = merge(&args.dirs, &dir)?;
     writeln!(out, "pfric sweep merge  ->  {}", dir.display())?;
     writeln!(
         out,
@@ -478,11 +545,15 @@ fn run_merge(args: &MergeArgs, out: &mut dyn Write) -> Result<()> {
             ids.join(", "),
             if missing.len() > 20 { ", ..." } else { "" }
         )?;
-        return Ok(());
+        // No sensitivity table of an incomplete grid (nor an earlier merge's).
+        clear_outputs(&dir)?;
+    } else {
+        for line in write_outputs(&dir, &manifest, &table, &formats)? {
+            writeln!(out, "{line}")?;
+        }
     }
-    for line in write_outputs(&dir, &manifest, &table, &formats)? {
-        writeln!(out, "{line}")?;
-    }
+    // The last write: the merge finished (its missing runs are recorded).
+    Completion::of("merge", &manifest, &table).write(&dir)?;
     Ok(())
 }
 

@@ -71,6 +71,14 @@ pub enum SweepError {
         /// Which folders and what differs.
         message: String,
     },
+    /// Another pfric holds the folder's `sweep.lock`.
+    #[error("{path}: {message}")]
+    Locked {
+        /// The lock file.
+        path: PathBuf,
+        /// Who holds it and what to do.
+        message: String,
+    },
     /// A bad `--shard`, `--jobs` or other request.
     #[error("{0}")]
     Request(String),

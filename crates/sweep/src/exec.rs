@@ -17,7 +17,8 @@ use std::time::{Duration, Instant};
 
 use crate::error::SweepError;
 use crate::grid::{Plan, RunSpec, Shard};
-use crate::store::{write_atomic, Appender, Manifest, Table, STATUS_FAILED, STATUS_OK};
+use crate::lock::Lock;
+use crate::store::{write_atomic, Appender, Completion, Manifest, Table, COMPLETE_FILE, STATUS_FAILED, STATUS_OK};
 
 /// One figure of a run's summary.
 #[derive(Debug, Clone, PartialEq)]
@@ -52,6 +53,13 @@ pub type Figures = BTreeMap<String, Figure>;
 pub trait Runner: Sync {
     /// Runs `run`.
     fn run(&self, run: &RunSpec) -> Result<Figures, String>;
+    /// `--resume`: whether run `id`, `ok` in `sweep.csv`, has every output
+    /// the runner keeps besides its row (a kept run's folder); one that has
+    /// not is run again.
+    fn outputs_complete(&self, id: usize) -> bool {
+        let _ = id;
+        true
+    }
 }
 
 impl<F: Fn(&RunSpec) -> Result<Figures, String> + Sync> Runner for F {
@@ -131,6 +139,8 @@ pub struct Report {
     pub failed: usize,
     /// Whether a half-written last line of `sweep.csv` was dropped.
     pub repaired: bool,
+    /// Worker threads used: `jobs`, but no more than the runs to run.
+    pub jobs: usize,
     /// Wall time of the whole sweep, s.
     pub wall_s: f64,
 }
@@ -187,9 +197,11 @@ pub fn run(
     let dir = &options.out_dir;
     let manifest = Manifest::new(plan, figures, (&options.files.0, &options.files.1), options.shard, &options.tool)?;
     std::fs::create_dir_all(dir).map_err(SweepError::io(dir))?;
+    // One writer at a time (a caller that holds the lock already shares it).
+    let _lock = Lock::acquire(dir, "pfric sweep")?;
     let csv_path = dir.join("sweep.csv");
     let (kept, repaired) = if options.resume {
-        resume_rows(&manifest, dir, &csv_path)?
+        resume_rows(&manifest, dir, &csv_path, runner)?
     } else {
         if csv_path.exists() {
             return Err(SweepError::Store {
@@ -199,6 +211,9 @@ pub fn run(
         }
         (Table::new(manifest.columns.clone()), false)
     };
+    // From here on the folder is being written: not complete until the
+    // caller marks it so.
+    Completion::clear(dir)?;
     manifest.write(dir)?;
     write_atomic(&csv_path, &kept.to_csv())?;
     let done: HashSet<usize> = (0..kept.rows.len()).filter_map(|r| kept.id(r)).collect();
@@ -209,8 +224,11 @@ pub fn run(
 
     let mut appender = Appender::open(&csv_path)?;
     let mut table = kept;
+    // More threads than runs would only wait (and thousands of them stall
+    // the machine).
+    let jobs = options.jobs.min(pending.len()).max(1);
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.jobs)
+        .num_threads(jobs)
         .thread_name(|i| format!("pfric-sweep-{i}"))
         // The runs get the stack a program's main thread has.
         .stack_size(8 << 20)
@@ -295,13 +313,19 @@ pub fn run(
         ran,
         failed,
         repaired,
+        jobs,
         wall_s: t0.elapsed().as_secs_f64(),
     })
 }
 
 /// `--resume`: the `ok` rows of this shard already in `sweep.csv` (first
 /// of each run id), after checking that the folder is this sweep's.
-fn resume_rows(manifest: &Manifest, dir: &Path, csv_path: &Path) -> Result<(Table, bool), SweepError> {
+fn resume_rows(
+    manifest: &Manifest,
+    dir: &Path,
+    csv_path: &Path,
+    runner: &dyn Runner,
+) -> Result<(Table, bool), SweepError> {
     if !dir.join("sweep.json").exists() {
         if csv_path.exists() {
             return Err(SweepError::Store {
@@ -328,20 +352,39 @@ fn resume_rows(manifest: &Manifest, dir: &Path, csv_path: &Path) -> Result<(Tabl
     let mut seen = HashSet::new();
     table.rows.retain(|r| {
         let id: usize = r[0].parse().expect("checked on reading");
-        r[status] == STATUS_OK && id < manifest.runs_total && manifest.shard.contains(id) && seen.insert(id)
+        r[status] == STATUS_OK
+            && id < manifest.runs_total
+            && manifest.shard.contains(id)
+            && runner.outputs_complete(id)
+            && seen.insert(id)
     });
     Ok((table, repaired))
 }
 
 /// Joins the output folders of shards of one grid into `out`: checks that
-/// their manifests agree (same grid and base case hashes, same runs), and
-/// writes one `sweep.csv` sorted by run id and a `sweep.json` of shard 1/1.
-/// Returns the merged table and the ids of runs no folder has.
-pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(Manifest, Table, Vec<usize>), SweepError> {
+/// their manifests agree (same grid, base case and input file hashes, same
+/// runs) and that every row is a run of its folder's shard (id and label
+/// as the grid has them), and writes one `sweep.csv` sorted by run id and a
+/// `sweep.json` of shard 1/1. `out` must not be an input, nor hold another
+/// sweep (only an earlier merge of the same grid, which is replaced).
+/// Returns the merged table, the ids of runs no folder has, and the lock of
+/// `out` (held until the caller has written the rest and marked the folder
+/// complete).
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(Manifest, Table, Vec<usize>, Lock), SweepError> {
     let Some(first) = dirs.first() else {
         return Err(SweepError::Request("merge: name at least one sweep folder".into()));
     };
     let mut manifest = Manifest::read(first)?;
+    let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => a == b,
+    };
+    if dirs.iter().any(|d| same(d, out)) {
+        return Err(SweepError::Request(format!(
+            "merge: the output folder {} is one of the inputs; choose another --out",
+            out.display()
+        )));
+    }
     let mut table = Table::new(manifest.columns.clone());
     let mut from: HashMap<usize, &Path> = HashMap::new();
     for dir in dirs {
@@ -351,9 +394,27 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(Manifest, Table, Vec<usize
                 message: format!("cannot merge {} and {}: {why}", first.display(), dir.display()),
             });
         }
-        let (t, _) = Table::read(&dir.join("sweep.csv"), &manifest.columns)?;
+        let csv_path = dir.join("sweep.csv");
+        let (t, _) = Table::read(&csv_path, &manifest.columns)?;
+        let label = t.column("label").expect("label column");
         for (r, cells) in t.rows.into_iter().enumerate() {
             let id: usize = cells[0].parse().expect("checked on reading");
+            let row_error = |what: String| SweepError::Store {
+                path: csv_path.clone(),
+                message: format!("row {} (run_id {id}): {what}; it is not a run of this folder's sweep", r + 2),
+            };
+            match manifest.runs.iter().find(|run| run.id == id) {
+                None => {
+                    return Err(row_error(format!("the grid has runs 0 to {}", manifest.runs_total.saturating_sub(1))))
+                }
+                Some(run) if run.label != cells[label] => {
+                    return Err(row_error(format!("label `{}`, the grid's run {id} is `{}`", cells[label], run.label)))
+                }
+                Some(_) if !m.shard.contains(id) => {
+                    return Err(row_error(format!("the folder holds shard {}, which has no run {id}", m.shard)))
+                }
+                Some(_) => {}
+            }
             if let Some(other) = from.insert(id, dir) {
                 return Err(SweepError::Mismatch {
                     message: format!(
@@ -371,16 +432,45 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(Manifest, Table, Vec<usize
     let missing: Vec<usize> = (0..manifest.runs_total).filter(|id| !from.contains_key(id)).collect();
     manifest.shard = Shard::ALL;
     std::fs::create_dir_all(out).map_err(SweepError::io(out))?;
-    let csv_path = out.join("sweep.csv");
-    if dirs.iter().any(|d| d.join("sweep.csv") == csv_path) {
-        return Err(SweepError::Request(format!(
-            "merge: the output folder {} is one of the inputs; choose another --out",
-            out.display()
-        )));
-    }
+    let lock = Lock::acquire(out, "pfric sweep merge")?;
+    refuse_other_sweep(&manifest, out)?;
+    Completion::clear(out)?;
     manifest.write(out)?;
-    write_atomic(&csv_path, &table.to_csv())?;
-    Ok((manifest, table, missing))
+    write_atomic(&out.join("sweep.csv"), &table.to_csv())?;
+    Ok((manifest, table, missing, lock))
+}
+
+/// `merge` into `out`: refused when `out` holds a sweep other than an
+/// earlier finished merge of the same grid (a sweep's own folder, its kept
+/// runs, an unfinished command's folder): merging over it would leave a
+/// mixture of two sweeps.
+fn refuse_other_sweep(manifest: &Manifest, out: &Path) -> Result<(), SweepError> {
+    let holds = ["sweep.json", "sweep.csv", "runs"].into_iter().filter(|n| out.join(n).exists()).collect::<Vec<_>>();
+    if holds.is_empty() {
+        return Ok(());
+    }
+    let refuse = |why: String| {
+        Err(SweepError::Request(format!(
+            "merge: {} holds another sweep ({}): {why}; choose another --out, or remove it first",
+            out.display(),
+            holds.join(", ")
+        )))
+    };
+    if holds.contains(&"runs") {
+        return refuse("its kept runs (runs/) are not the merge's".into());
+    }
+    match Completion::read(out)? {
+        Some(c) if c.by == "merge" => {}
+        Some(c) => {
+            return refuse(format!("a finished `pfric {}` wrote it", if c.by == "sweep" { "sweep" } else { &c.by }))
+        }
+        None => return refuse(format!("an unfinished command wrote it (no {COMPLETE_FILE})")),
+    }
+    let old = Manifest::read(out)?;
+    if let Some(why) = manifest.mismatch(&old, out) {
+        return refuse(format!("an earlier merge of another sweep: {why}"));
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -397,8 +487,8 @@ mod tests {
                 _ => Value::Float(1.0),
             }))
         }
-        fn check(&self, _: &[(String, Value)]) -> Result<(), String> {
-            Ok(())
+        fn check(&self, _: &[(String, Value)]) -> Result<Vec<std::path::PathBuf>, String> {
+            Ok(Vec::new())
         }
     }
 
@@ -530,11 +620,11 @@ mod tests {
             assert!(r.table.rows.iter().all(|row| row[0].parse::<usize>().unwrap() % 3 == k - 1));
             dirs.push(options.out_dir.clone());
         }
-        let (m, merged, missing) = merge(&dirs, &dir.path().join("merged")).unwrap();
+        let (m, merged, missing, _lock) = merge(&dirs, &dir.path().join("merged")).unwrap();
         assert!(missing.is_empty());
         assert_eq!(m.shard, Shard::ALL);
         assert_eq!(content(&merged), content(&whole.table));
-        let (_, partial, missing) = merge(&dirs[..2], &dir.path().join("partial")).unwrap();
+        let (_, partial, missing, _lock) = merge(&dirs[..2], &dir.path().join("partial")).unwrap();
         assert_eq!(missing, vec![2, 5, 8, 11]);
         assert_eq!(partial.rows.len(), 8);
         // A shard twice.

@@ -56,8 +56,10 @@ pub trait CaseKeys: Sync {
     /// is not a case key.
     fn base_value(&self, key: &str) -> Result<Option<Value>, String>;
     /// Checks the base case with `overrides` applied, as the run will read
-    /// it; `Err` names the file and the key.
-    fn check(&self, overrides: &[(String, Value)]) -> Result<(), String>;
+    /// it, and returns the files the run reads besides the base case (a gas
+    /// table, compliance files: `--resume` and `merge` check their hashes);
+    /// `Err` names the file and the key.
+    fn check(&self, overrides: &[(String, Value)]) -> Result<Vec<PathBuf>, String>;
 }
 
 #[derive(Deserialize)]
@@ -175,6 +177,9 @@ pub struct Plan {
     pub axes: Vec<Axis>,
     /// Every run, ids 0..n.
     pub runs: Vec<RunSpec>,
+    /// The files the runs read besides the grid and the base case, sorted
+    /// (hashed into `sweep.json`).
+    pub inputs: Vec<PathBuf>,
 }
 
 /// Text of a value as written in tables: strings bare, numbers shortest.
@@ -494,9 +499,11 @@ impl Grid {
             }
         }
         let mut failures = Vec::new();
+        let mut inputs = std::collections::BTreeSet::new();
         for r in &runs {
-            if let Err(m) = keys.check(&r.overrides) {
-                failures.push(format!("run {} ({}): {m}", r.id, r.label));
+            match keys.check(&r.overrides) {
+                Ok(files) => inputs.extend(files),
+                Err(m) => failures.push(format!("run {} ({}): {m}", r.id, r.label)),
             }
         }
         if !failures.is_empty() {
@@ -507,7 +514,8 @@ impl Grid {
             }
             return Err(GridError::Runs { file: self.file.clone(), count, total: runs.len(), first });
         }
-        Ok(Plan { name: self.name.clone(), design: self.design, axes, runs })
+        let inputs = inputs.into_iter().filter(|f| *f != self.base).collect();
+        Ok(Plan { name: self.name.clone(), design: self.design, axes, runs, inputs })
     }
 }
 
@@ -625,7 +633,7 @@ mod tests {
         fn base_value(&self, key: &str) -> Result<Option<Value>, String> {
             self.0.get(key).map(|(v, _)| Some(v.clone())).ok_or_else(|| format!("unknown key `{key}`"))
         }
-        fn check(&self, overrides: &[(String, Value)]) -> Result<(), String> {
+        fn check(&self, overrides: &[(String, Value)]) -> Result<Vec<std::path::PathBuf>, String> {
             for (k, v) in overrides {
                 let (_, range) = self.0.get(k.as_str()).ok_or_else(|| format!("base.toml: unknown key `{k}`"))?;
                 if let (Some((lo, hi)), Some(x)) = (range, number(v)) {
@@ -634,7 +642,7 @@ mod tests {
                     }
                 }
             }
-            Ok(())
+            Ok(Vec::new())
         }
     }
 

@@ -22,12 +22,19 @@
 
 mod error;
 mod exec;
+mod files;
 mod grid;
+mod lock;
 mod sensitivity;
 mod store;
 
 pub use error::{GridError, SweepError};
 pub use exec::{merge, run, Figure, Figures, Observer, Options, Quiet, Report, Runner, Status};
+pub use files::{temporary_of, write_atomic, write_file, OutputFile, FAIL_WRITES_ENV};
 pub use grid::{value_text, Axis, CaseKeys, Design, Grid, Plan, RunSpec, Shard, Spacing, DEFAULT_MAX_RUNS};
+pub use lock::{Lock, LOCK_FILE};
 pub use sensitivity::{sensitivity, AxisEffect, Measure, Point, Sensitivity, Step};
-pub use store::{hash_bytes, hash_file, Manifest, ManifestAxis, ManifestRun, Table, STATUS_FAILED, STATUS_OK};
+pub use store::{
+    hash_bytes, hash_file, Completion, InputFile, Manifest, ManifestAxis, ManifestRun, Table, COMPLETE_FILE,
+    STATUS_FAILED, STATUS_OK,
+};

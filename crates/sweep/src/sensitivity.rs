@@ -358,8 +358,8 @@ mod tests {
                 _ => Value::Float(2.0),
             }))
         }
-        fn check(&self, _: &[(String, Value)]) -> Result<(), String> {
-            Ok(())
+        fn check(&self, _: &[(String, Value)]) -> Result<Vec<std::path::PathBuf>, String> {
+            Ok(Vec::new())
         }
     }
 

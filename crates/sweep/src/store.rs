@@ -8,6 +8,8 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::SweepError;
+pub use crate::files::write_atomic;
+use crate::files::OutputFile;
 use crate::grid::{value_text, Design, Plan, Shard};
 
 /// Format tag of `sweep.json`.
@@ -65,6 +67,16 @@ pub struct ManifestRun {
     pub step: Option<usize>,
 }
 
+/// A file the runs read besides the grid and base case, as recorded in
+/// `sweep.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct InputFile {
+    /// The file as the case names it (relative to the current folder, or absolute).
+    pub file: String,
+    /// [`hash_file`] of its content.
+    pub hash: String,
+}
+
 /// `sweep.json`: what a folder's `sweep.csv` holds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -85,6 +97,11 @@ pub struct Manifest {
     pub base_file: String,
     /// [`hash_file`] of the base case file.
     pub base_hash: String,
+    /// Every other file a run reads (gas and profile tables, compliance
+    /// files), with its hash. Empty in folders of pfric before 0.1.x that
+    /// did not record them, and for cases that read no other file.
+    #[serde(default)]
+    pub inputs: Vec<InputFile>,
     /// Which slice of the grid this folder runs (`1/1` after a merge).
     pub shard: Shard,
     /// Runs of the whole grid.
@@ -124,6 +141,11 @@ impl Manifest {
             grid_hash: hash_file(grid_file)?,
             base_file: base_file.display().to_string(),
             base_hash: hash_file(base_file)?,
+            inputs: plan
+                .inputs
+                .iter()
+                .map(|f| Ok(InputFile { file: f.display().to_string(), hash: hash_file(f)? }))
+                .collect::<Result<_, SweepError>>()?,
             shard,
             runs_total: plan.runs.len(),
             columns,
@@ -181,6 +203,23 @@ impl Manifest {
                 other.base_file, other.base_hash, self.base_file, self.base_hash
             ));
         }
+        if self.inputs != other.inputs {
+            let recorded = |m: &Manifest, f: &str| {
+                m.inputs.iter().find(|i| i.file == f).map_or("not read".to_string(), |i| i.hash.clone())
+            };
+            let mut names: Vec<&str> = self.inputs.iter().chain(&other.inputs).map(|i| i.file.as_str()).collect();
+            names.sort();
+            names.dedup();
+            let changed: Vec<String> = names
+                .into_iter()
+                .filter(|f| recorded(self, f) != recorded(other, f))
+                .map(|f| format!("{f}: {} there, expected {}", recorded(other, f), recorded(self, f)))
+                .collect();
+            return Some(format!(
+                "{d} was run on other input files ({}); a changed table or compliance file would mix two sweeps' runs",
+                changed.join("; ")
+            ));
+        }
         if self.columns != other.columns || self.runs != other.runs || self.axes != other.axes {
             return Some(format!("{d} has other columns or runs (written by {}, not {})", other.tool, self.tool));
         }
@@ -193,13 +232,87 @@ impl Manifest {
     }
 }
 
-/// Writes `bytes` to `path` through a temporary file and a rename, so a kill
-/// leaves the old file or the new one, never half of either.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
-    let tmp = path.with_extension("tmp");
-    let mut f = std::fs::File::create(&tmp).map_err(SweepError::io(&tmp))?;
-    f.write_all(bytes).and_then(|_| f.sync_all()).map_err(SweepError::io(&tmp))?;
-    std::fs::rename(&tmp, path).map_err(SweepError::io(path))
+/// The completion marker of a sweep folder, written last: present only
+/// when the command that wrote the folder (`pfric sweep`, a shard, `merge`)
+/// finished, with the sensitivity table and pictures. Removed first by any
+/// command that starts writing the folder, so a folder without it is
+/// unfinished (stopped, still running, or cut short by a full disk).
+pub const COMPLETE_FILE: &str = "sweep-complete.json";
+
+/// Format tag of [`COMPLETE_FILE`].
+pub const COMPLETE_FORMAT: &str = "pfric-sweep-complete/1";
+
+/// [`COMPLETE_FILE`]'s content: who finished the folder and what it holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Completion {
+    /// [`COMPLETE_FORMAT`].
+    pub format: String,
+    /// `sweep` (a sweep or one shard of it) or `merge`.
+    pub by: String,
+    /// Rows of `sweep.csv`.
+    pub rows: usize,
+    /// Of those, `ok`.
+    pub ok: usize,
+    /// Of those, failed.
+    pub failed: usize,
+    /// Runs of the folder's shard (the whole grid after a merge) that
+    /// `sweep.csv` lacks.
+    pub missing: usize,
+}
+
+impl Completion {
+    /// What `table` holds of the runs of `manifest`'s shard.
+    pub fn of(by: &str, manifest: &Manifest, table: &Table) -> Completion {
+        let status = table.column("status");
+        let ok =
+            (0..table.rows.len()).filter(|&r| status.map(|c| table.rows[r][c] == STATUS_OK).unwrap_or(false)).count();
+        let present: std::collections::HashSet<usize> = (0..table.rows.len()).filter_map(|r| table.id(r)).collect();
+        let missing =
+            manifest.runs.iter().filter(|r| manifest.shard.contains(r.id) && !present.contains(&r.id)).count();
+        Completion {
+            format: COMPLETE_FORMAT.into(),
+            by: by.into(),
+            rows: table.rows.len(),
+            ok,
+            failed: table.rows.len() - ok,
+            missing,
+        }
+    }
+
+    /// Writes `dir/sweep-complete.json` (the last write of a finished command).
+    pub fn write(&self, dir: &Path) -> Result<(), SweepError> {
+        let text = serde_json::to_string_pretty(self).expect("a completion serialises") + "\n";
+        write_atomic(&dir.join(COMPLETE_FILE), text.as_bytes())
+    }
+
+    /// Reads `dir/sweep-complete.json`; `None` when the folder has none.
+    pub fn read(dir: &Path) -> Result<Option<Completion>, SweepError> {
+        let path = dir.join(COMPLETE_FILE);
+        let text = match std::fs::read_to_string(&path) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(SweepError::Io { path, source: e }),
+        };
+        let c: Completion = serde_json::from_str(&text)
+            .map_err(|e| SweepError::Store { path: path.clone(), message: format!("not a completion marker: {e}") })?;
+        if c.format != COMPLETE_FORMAT {
+            return Err(SweepError::Store {
+                path,
+                message: format!("format `{}`, expected `{COMPLETE_FORMAT}`", c.format),
+            });
+        }
+        Ok(Some(c))
+    }
+
+    /// Removes `dir/sweep-complete.json`: the folder is being written.
+    pub fn clear(dir: &Path) -> Result<(), SweepError> {
+        let path = dir.join(COMPLETE_FILE);
+        match std::fs::remove_file(&path) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(SweepError::Io { path, source: e }),
+            _ => Ok(()),
+        }
+    }
 }
 
 /// Rows of a `sweep.csv`.
@@ -297,20 +410,20 @@ impl Table {
 /// disk before the next.
 pub struct Appender {
     path: PathBuf,
-    file: std::fs::File,
+    file: OutputFile,
 }
 
 impl Appender {
     /// Opens `path` (which must exist with its header) for appending.
     pub fn open(path: &Path) -> Result<Appender, SweepError> {
-        let file = std::fs::OpenOptions::new().append(true).open(path).map_err(SweepError::io(path))?;
+        let file = OutputFile::append(path).map_err(SweepError::io(path))?;
         Ok(Appender { path: path.to_path_buf(), file })
     }
 
     /// Appends one row and flushes it to the disk.
     pub fn append(&mut self, cells: &[String]) -> Result<(), SweepError> {
         let line = csv_line(cells);
-        self.file.write_all(&line).and_then(|_| self.file.sync_data()).map_err(SweepError::io(&self.path))
+        self.file.write_all(&line).and_then(|_| self.file.sync()).map_err(SweepError::io(&self.path))
     }
 }
 
