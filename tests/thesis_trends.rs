@@ -40,7 +40,10 @@ fn sweep(name: &str, keep_runs: bool) -> (tempfile::TempDir, Vec<Row>) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join(name);
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_pfric"));
+    // Exit 0 with failed runs too (exit code 1 otherwise): every run the
+    // tests read is checked to be ok by `run`, as before exit codes existed.
     cmd.arg("sweep").arg(grid(name)).arg("--out").arg(&out).args(["--jobs", "2", "--quiet", "--formats", ""]);
+    cmd.arg("--allow-failed-runs");
     if keep_runs {
         cmd.arg("--keep-runs");
     }

@@ -43,7 +43,7 @@ const fn real(
 
 /// Every key of an engine case file.
 pub static KEYS: &[KeySpec] = &[
-    KeySpec { path: "case.name", kind: Kind::Text, unit: "-", default: D::None, doc: "Name of the case (default: the file name); names the output folder." },
+    KeySpec { path: "case.name", kind: Kind::Text, unit: "-", default: D::None, doc: "Name of the case (default: the file name); names the output folder `out/<name>/`, so one folder name: not empty, no `/` or `\\`, not `.` or `..`." },
     real("engine.bore_mm", 20.0, 2000.0, MM, "mm", D::Required, "Cylinder bore."),
     real("engine.stroke_mm", 10.0, 3000.0, MM, "mm", D::Required, "Stroke (twice the crank radius)."),
     real("engine.rod_length_mm", 20.0, 10000.0, MM, "mm", D::Required, "Connecting-rod length, pin to crank pin."),
