@@ -89,7 +89,8 @@ fn a_failing_run_does_not_stop_the_sweep_and_jobs_do_not_change_results() {
     let mut results = Vec::new();
     for jobs in ["1", "2"] {
         let out = dir.path().join(format!("jobs{jobs}"));
-        let text = ok(&sweep(&g, &out, &["--jobs", jobs, "--keep-runs"]));
+        // A partly failed sweep exits 1 (tests/outputs_cli.rs), 0 when allowed.
+        let text = ok(&sweep(&g, &out, &["--jobs", jobs, "--keep-runs", "--allow-failed-runs"]));
         assert!(text.contains("3 runs: 3 run now (1 failed)"), "{text}");
         results.push(rows(&out));
     }
