@@ -106,34 +106,46 @@ impl Staged {
         &self.stage
     }
 
-    /// Every file is written: replaces `dir` by the new folder.
+    /// Every file is written: replaces `dir` by the new folder. When that
+    /// fails (a file pfric did not write appeared meanwhile, permissions),
+    /// the finished outputs stay in the hidden folder, which the error names.
     pub fn commit(mut self) -> Result<()> {
-        let target = self.target.clone();
-        check_replaceable(&target)?;
-        if target.exists() {
-            let old = sibling(&target, &format!("old-{}", std::process::id()))?;
-            if old.exists() {
-                std::fs::remove_dir_all(&old).with_context(|| format!("cannot remove {}", old.display()))?;
-            }
-            std::fs::rename(&target, &old)
-                .with_context(|| format!("cannot move the previous outputs {} aside", target.display()))?;
-            if let Err(e) = std::fs::rename(&self.stage, &target) {
-                // Put the previous outputs back rather than leave none.
-                let _ = std::fs::rename(&old, &target);
-                return Err(e)
-                    .with_context(|| format!("cannot rename {} to {}", self.stage.display(), target.display()));
-            }
-            self.done = true;
-            std::fs::remove_dir_all(&old)
-                .with_context(|| format!("cannot remove the previous outputs {}", old.display()))?;
-        } else {
+        let result = self.swap();
+        // Finished outputs are never deleted: on success they are in
+        // place, on failure the error says where they are.
+        self.done = true;
+        result.with_context(|| {
+            format!(
+                "the run's outputs are complete in {} but could not replace {}",
+                self.stage.display(),
+                self.target.display()
+            )
+        })
+    }
+
+    fn swap(&self) -> Result<()> {
+        let target = &self.target;
+        check_replaceable(target)?;
+        if !target.exists() {
             if let Some(parent) = target.parent().filter(|p| !p.as_os_str().is_empty()) {
                 std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
             }
-            std::fs::rename(&self.stage, &target)
-                .with_context(|| format!("cannot rename {} to {}", self.stage.display(), target.display()))?;
-            self.done = true;
+            return std::fs::rename(&self.stage, target)
+                .with_context(|| format!("cannot rename {} to {}", self.stage.display(), target.display()));
         }
+        let old = sibling(target, &format!("old-{}", std::process::id()))?;
+        if old.exists() {
+            std::fs::remove_dir_all(&old).with_context(|| format!("cannot remove {}", old.display()))?;
+        }
+        std::fs::rename(target, &old)
+            .with_context(|| format!("cannot move the previous outputs {} aside", target.display()))?;
+        if let Err(e) = std::fs::rename(&self.stage, target) {
+            // Put the previous outputs back rather than leave none.
+            let _ = std::fs::rename(&old, target);
+            return Err(e).with_context(|| format!("cannot rename {} to {}", self.stage.display(), target.display()));
+        }
+        // The new outputs are in place; the old ones are only garbage now.
+        let _ = std::fs::remove_dir_all(&old);
         Ok(())
     }
 }
@@ -174,8 +186,17 @@ mod tests {
         assert_eq!(std::fs::read_to_string(dir.join("cycle.csv")).unwrap(), "b");
         let names: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
         assert_eq!(names, vec![std::ffi::OsString::from("out")], "no hidden folder left");
-        // A folder with a file pfric did not write is refused, untouched.
+        // A file pfric did not write appears during the run: the finished
+        // outputs stay in the hidden folder, which the error names.
+        let s = Staged::begin(&dir, "1").unwrap();
+        let stage = s.path().to_path_buf();
+        std::fs::write(stage.join("cycle.csv"), "c").unwrap();
         std::fs::write(dir.join("notes.txt"), "mine").unwrap();
+        let e = format!("{:#}", s.commit().unwrap_err());
+        assert!(e.contains(&stage.display().to_string()) && e.contains("notes.txt"), "{e}");
+        assert_eq!(std::fs::read_to_string(stage.join("cycle.csv")).unwrap(), "c");
+        std::fs::remove_dir_all(&stage).unwrap();
+        // A folder with a file pfric did not write is refused, untouched.
         let e = Staged::begin(&dir, "1").err().unwrap().to_string();
         assert!(e.contains("notes.txt") && e.contains("--out"), "{e}");
         assert!(dir.join("notes.txt").exists());
