@@ -630,6 +630,28 @@ mod tests {
         // A shard twice.
         let e = merge(&[dirs[0].clone(), dirs[0].clone()], &dir.path().join("twice")).unwrap_err().to_string();
         assert!(e.contains("in both"), "{e}");
+        // Not over another sweep's folder (the whole sweep's, unmarked).
+        let e = merge(&dirs, &dir.path().join("out")).unwrap_err().to_string();
+        assert!(e.contains("holds another sweep") && e.contains("no sweep-complete.json"), "{e}");
+        // Over an earlier, finished merge of the same grid: replaced.
+        let again = dir.path().join("again");
+        let (m, t, _, lock) = merge(&dirs, &again).unwrap();
+        Completion::of("merge", &m, &t).write(&again).unwrap();
+        drop(lock);
+        assert_eq!(content(&merge(&dirs, &again).unwrap().1), content(&whole.table));
+        // A row that is not a run of the grid, then one of another shard
+        // (shard 1/3 holds runs 0, 3, 6, 9: rows 2 to 5).
+        let csv = dirs[0].join("sweep.csv");
+        let good = std::fs::read_to_string(&csv).unwrap();
+        let first = good.lines().nth(1).unwrap();
+        std::fs::write(&csv, format!("{good}{}\n", first.replacen("0,", "12,", 1))).unwrap();
+        let e = merge(&dirs, &dir.path().join("alien")).unwrap_err().to_string();
+        assert!(e.contains("row 6 (run_id 12)") && e.contains("runs 0 to 11"), "{e}");
+        let other_shard = std::fs::read_to_string(dirs[1].join("sweep.csv")).unwrap();
+        std::fs::write(&csv, format!("{good}{}\n", other_shard.lines().nth(1).unwrap())).unwrap();
+        let e = merge(&dirs[..1], &dir.path().join("alien")).unwrap_err().to_string();
+        assert!(e.contains("row 6 (run_id 1)") && e.contains("shard 1/3"), "{e}");
+        std::fs::write(&csv, good).unwrap();
         // A shard of an edited grid file.
         std::fs::write(&options.files.0, GRID.replace("[1.0, 2.0, 3.0]", "[1.0, 2.0, 3.0] ")).unwrap();
         options.shard = Shard { index: 3, count: 3 };
