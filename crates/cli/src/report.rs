@@ -33,10 +33,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use pfric_dynamics::lubricant::OilLibrary;
+use pfric_sweep::{Completion, COMPLETE_FILE};
 use serde::Deserialize;
 
 use crate::plot::{render, LineChart, Series};
-use pfric_sweep::{Completion, COMPLETE_FILE};
 
 /// Arguments of `pfric report`.
 #[derive(clap::Args, Debug)]
@@ -532,8 +532,8 @@ fn study_table(study: &Study) -> String {
         let ids: Vec<String> = study.missing.iter().take(20).map(|i| i.to_string()).collect();
         let _ = writeln!(
             s,
-            "**Partial sweep: {} of the grid's {} runs are missing** (run {}{}); the figures above are not the whole \
-             grid's.\n",
+            "**Partial sweep: {} of the grid's {} runs are missing** (run {}{}); the table and pictures are not the \
+             whole grid's.\n",
             study.missing.len(),
             study.rows.len() + study.missing.len(),
             ids.join(", "),
