@@ -181,6 +181,10 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
     // if it holds files pfric did not write).
     let staged = Staged::begin(&dir, &pid_tag())?;
     let stage = staged.path().to_path_buf();
+    // A write error names the file in the working folder; say whose it is.
+    let unwritten = || {
+        format!("cannot write the outputs of {} (it keeps what it held before; this run's are removed)", dir.display())
+    };
     let bar = (!args.quiet).then(|| {
         let b = ProgressBar::new((case.options.max_cycles * 720) as u64);
         b.set_style(
@@ -225,7 +229,7 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
                 if !partial_rows.is_empty() {
                     let partial =
                         pfric_dynamics::cycle::CycleResult { rows: partial_rows.to_vec(), ..Default::default() };
-                    write_cycle_csv(&stage.join("cycle.csv"), &partial)?;
+                    write_cycle_csv(&stage.join("cycle.csv"), &partial).with_context(unwritten)?;
                     failed.insert("incomplete_rows".into(), partial_rows.len().into());
                     failed.insert("incomplete_cycle".into(), cycle.into());
                 }
@@ -233,7 +237,9 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
             failed.extend(extra);
             let path = stage.join("summary.json");
             let text = serde_json::to_string_pretty(&serde_json::Value::Object(failed))? + "\n";
-            pfric_sweep::write_file(&path, text.as_bytes()).with_context(|| format!("writing {}", path.display()))?;
+            pfric_sweep::write_file(&path, text.as_bytes())
+                .with_context(|| format!("writing {}", path.display()))
+                .with_context(unwritten)?;
             staged.commit()?;
             let retry = match &retried_from {
                 Some((first, _)) => {
@@ -256,11 +262,12 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
         }
     };
     extra.insert("status".into(), if result.summary.periodic { "ok" } else { "not-periodic" }.into());
-    write_cycle_csv(&stage.join("cycle.csv"), &result)?;
-    let snaps = write_snapshots(&stage, &result)?;
-    let pictures = if formats.is_empty() { Vec::new() } else { write_plots(&stage, &result, &formats)? };
+    write_cycle_csv(&stage.join("cycle.csv"), &result).with_context(unwritten)?;
+    let snaps = write_snapshots(&stage, &result).with_context(unwritten)?;
+    let pictures =
+        if formats.is_empty() { Vec::new() } else { write_plots(&stage, &result, &formats).with_context(unwritten)? };
     // summary.json last: the record that the run finished.
-    write_summary_json(&stage.join("summary.json"), &result, extra.clone())?;
+    write_summary_json(&stage.join("summary.json"), &result, extra.clone()).with_context(unwritten)?;
     staged.commit()?;
     let s = summary_json(&result, extra);
     let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
