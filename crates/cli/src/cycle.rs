@@ -16,6 +16,7 @@ use pfric_dynamics::cycle::{run, CycleError, CycleObserver, CycleResult};
 use crate::cycle_case::{build, KEYS};
 use crate::cycle_output::{summary_json, write_cycle_csv, write_plots, write_snapshots, write_summary_json};
 use crate::keys;
+use crate::out_dir::{pid_tag, Staged};
 
 /// Arguments of `pfric cycle`.
 #[derive(clap::Args, Debug)]
@@ -209,7 +210,15 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
         case.options.snapshots_deg = (0..=(720.0 / step).round() as usize).map(|k| k as f64 * step).collect();
     }
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&case.name));
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    // Written beside `dir` and renamed into place when complete: `dir` keeps
+    // the previous run's outputs until then (refused now, before the run,
+    // if it holds files pfric did not write).
+    let staged = Staged::begin(&dir, &pid_tag())?;
+    let stage = staged.path().to_path_buf();
+    // A write error names the file in the working folder; say whose it is.
+    let unwritten = || {
+        format!("cannot write the outputs of {} (it keeps what it held before; this run's are removed)", dir.display())
+    };
     let bar = (!args.quiet).then(|| {
         let b = ProgressBar::new((case.options.max_cycles * 720) as u64);
         b.set_style(
@@ -242,14 +251,18 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
                 if !partial_rows.is_empty() {
                     let partial =
                         pfric_dynamics::cycle::CycleResult { rows: partial_rows.to_vec(), ..Default::default() };
-                    write_cycle_csv(&dir.join("cycle.csv"), &partial)?;
+                    write_cycle_csv(&stage.join("cycle.csv"), &partial).with_context(unwritten)?;
                     failed.insert("incomplete_rows".into(), partial_rows.len().into());
                     failed.insert("incomplete_cycle".into(), cycle.into());
                 }
             }
             failed.extend(extra);
-            let path = dir.join("summary.json");
-            std::fs::write(&path, serde_json::to_string_pretty(&serde_json::Value::Object(failed))?)?;
+            let path = stage.join("summary.json");
+            let text = serde_json::to_string_pretty(&serde_json::Value::Object(failed))? + "\n";
+            pfric_sweep::write_file(&path, text.as_bytes())
+                .with_context(|| format!("writing {}", path.display()))
+                .with_context(unwritten)?;
+            staged.commit()?;
             let retry = match &retried_from {
                 Some((first, _)) => {
                     let grid = film_grid(&values);
@@ -271,19 +284,25 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
         }
     };
     extra.insert("status".into(), if result.summary.periodic { "ok" } else { "not-periodic" }.into());
+    // The ParaView frames first: with frames at every row, the fields of
+    // the rows are kept for them only, not as snapshot files.
     let frames = if args.vtk {
-        let written = crate::vtk::write_vtk(&dir, &case.engine, &result.rows, &result.snapshots)?;
+        let (pvd, n) =
+            crate::vtk::write_vtk(&stage, &case.engine, &result.rows, &result.snapshots).with_context(unwritten)?;
         if every_row {
             result.snapshots.clear();
         }
-        Some(written)
+        Some((dir.join(pvd.file_name().expect("a file")), n))
     } else {
         None
     };
-    write_cycle_csv(&dir.join("cycle.csv"), &result)?;
-    write_summary_json(&dir.join("summary.json"), &result, extra.clone())?;
-    let snaps = write_snapshots(&dir, &result)?;
-    let pictures = if formats.is_empty() { Vec::new() } else { write_plots(&dir, &result, &formats)? };
+    write_cycle_csv(&stage.join("cycle.csv"), &result).with_context(unwritten)?;
+    let snaps = write_snapshots(&stage, &result).with_context(unwritten)?;
+    let pictures =
+        if formats.is_empty() { Vec::new() } else { write_plots(&stage, &result, &formats).with_context(unwritten)? };
+    // summary.json last: the record that the run finished.
+    write_summary_json(&stage.join("summary.json"), &result, extra.clone()).with_context(unwritten)?;
+    staged.commit()?;
     let s = summary_json(&result, extra);
     let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
     writeln!(out, "pfric cycle {}  ->  {}", values.file.display(), dir.display())?;

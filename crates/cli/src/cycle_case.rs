@@ -43,7 +43,7 @@ const fn real(
 
 /// Every key of an engine case file.
 pub static KEYS: &[KeySpec] = &[
-    KeySpec { path: "case.name", kind: Kind::Text, unit: "-", default: D::None, doc: "Name of the case (default: the file name); names the output folder.", applies: Applies::Always },
+    KeySpec { path: "case.name", kind: Kind::Text, unit: "-", default: D::None, doc: "Name of the case (default: the file name); names the output folder `out/<name>/`, so one folder name: not empty, no `/` or `\\`, not `.` or `..`.", applies: Applies::Always },
     real("engine.bore_mm", 20.0, 2000.0, MM, "mm", D::Required, "Cylinder bore."),
     real("engine.stroke_mm", 10.0, 3000.0, MM, "mm", D::Required, "Stroke (twice the crank radius)."),
     real("engine.rod_length_mm", 20.0, 10000.0, MM, "mm", D::Required, "Connecting-rod length, pin to crank pin."),
@@ -598,6 +598,15 @@ pub fn build(v: &Values) -> Result<CycleCase> {
     let name = v.text_opt("case.name").map(str::to_string).unwrap_or_else(|| {
         v.file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "case".into())
     });
+    // The name is the default output folder out/<name>/: one folder name,
+    // never a path out of out/ (as `grid.name`).
+    if name.trim().is_empty() || name.contains(['/', '\\']) || name == "." || name == ".." {
+        bail!(
+            "{}: `case.name` = {name:?}: must be a folder name (not empty, no `/` or `\\`, not `.` or `..`): it names \
+             the output folder out/<name>/",
+            v.file.display()
+        );
+    }
     let thermal = if v.bool("thermal.enabled") {
         let liner = skirt_oil.clone();
         Some(Thermal {

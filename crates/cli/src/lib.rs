@@ -11,6 +11,7 @@ pub mod film;
 pub mod input;
 pub mod keys;
 pub mod oil;
+pub mod out_dir;
 pub mod plot;
 #[cfg(test)]
 mod reader_props;
@@ -19,3 +20,21 @@ pub mod slurm;
 pub mod sweep;
 pub mod sweep_plot;
 pub mod vtk;
+
+/// Exit code of a command that finished but whose runs partly failed
+/// (`pfric sweep` without `--allow-failed-runs`).
+pub const EXIT_RUNS_FAILED: u8 = 1;
+/// Exit code of an error: bad input or arguments, a failed cycle, a file
+/// that cannot be read or written, a refused or locked folder.
+pub const EXIT_ERROR: u8 = 2;
+
+/// An outcome that is not an error but exits non-zero: its message goes to
+/// stderr as it is, and the process exits with `code`.
+#[derive(Debug, thiserror::Error)]
+#[error("{message}")]
+pub struct Exit {
+    /// The exit code.
+    pub code: u8,
+    /// What to say.
+    pub message: String,
+}

@@ -5,10 +5,17 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use pfric_cli::{cycle, film, oil, report, sweep};
+use pfric_cli::{cycle, film, oil, report, sweep, Exit, EXIT_ERROR};
 
 #[derive(Parser, Debug)]
-#[command(name = "pfric", version, about = "Piston-skirt friction over an engine cycle")]
+#[command(
+    name = "pfric",
+    version,
+    about = "Piston-skirt friction over an engine cycle",
+    after_help = "Exit codes: 0 success; 1 a sweep finished but some of its runs failed (their errors are in \
+                  sweep.csv; `pfric sweep --allow-failed-runs` exits 0); 2 an error (bad input or arguments, a failed \
+                  cycle, a file that cannot be read or written, a refused or locked output folder)."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -45,9 +52,15 @@ fn main() -> ExitCode {
     let _ = out.flush();
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::from(2)
-        }
+        Err(e) => match e.downcast_ref::<Exit>() {
+            Some(exit) => {
+                eprintln!("pfric: {}", exit.message);
+                ExitCode::from(exit.code)
+            }
+            None => {
+                eprintln!("error: {e:#}");
+                ExitCode::from(EXIT_ERROR)
+            }
+        },
     }
 }

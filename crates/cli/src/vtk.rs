@@ -238,12 +238,11 @@ pub fn write_vtk(
         };
         let name = format!("{}.vtu", frame_stem(thrust));
         let path = frames.join(&name);
-        std::fs::write(&path, frame_xml(engine, row, [thrust, anti])?)
-            .with_context(|| format!("writing {}", path.display()))?;
+        pfric_sweep::write_file(&path, frame_xml(engine, row, [thrust, anti])?.as_bytes())?;
         let _ = writeln!(pvd, "    <DataSet timestep=\"{}\" part=\"0\" file=\"{FRAMES}/{name}\"/>", number(ca));
     }
     pvd.push_str("  </Collection>\n</VTKFile>\n");
     let path = dir.join(COLLECTION);
-    std::fs::write(&path, pvd).with_context(|| format!("writing {}", path.display()))?;
+    pfric_sweep::write_file(&path, pvd.as_bytes())?;
     Ok((path, angles.len()))
 }

@@ -354,8 +354,16 @@ fn sweep(
             resume,
             keep_runs,
             formats: Vec::new(),
+            // A partly failed sweep still returns its table: the failed
+            // rows say so in their status column.
+            allow_failed_runs: true,
             check: false,
             quiet: true,
+            slurm: false,
+            tasks: None,
+            slurm_args: Vec::new(),
+            srun_steps: false,
+            dry_run: false,
         };
         let mut text = Vec::new();
         pfric_cli::sweep::run(&args, &mut text)?;

@@ -112,8 +112,8 @@ mod tests {
         fn base_value(&self, _: &str) -> Result<Option<Value>, String> {
             Ok(Some(Value::Float(1.0)))
         }
-        fn check(&self, _: &[(String, Value)]) -> Result<(), String> {
-            Ok(())
+        fn check(&self, _: &[(String, Value)]) -> Result<Vec<std::path::PathBuf>, String> {
+            Ok(Vec::new())
         }
     }
 
