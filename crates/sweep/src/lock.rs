@@ -5,7 +5,10 @@
 //! the create fails if the file exists) holding its pid, host and start
 //! time, and removes it when done. A lock whose process is gone (same host,
 //! no such pid: a killed sweep) is stale and taken over; a lock of another
-//! host cannot be checked from here and is refused with the way out.
+//! host cannot be checked from here and is refused with the way out, except
+//! one of this very Slurm job: a job requeued after a preemption or a node
+//! failure restarts on any node, and Slurm runs one instance of a job at a
+//! time, so the lock its earlier instance left is void.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -50,11 +53,18 @@ fn alive(pid: u32) -> Option<bool> {
     Some(Path::new(&format!("/proc/{pid}")).exists())
 }
 
+/// The Slurm job this process runs in (`SLURM_JOB_ID`: unique per array
+/// task too), if any.
+fn slurm_job() -> Option<String> {
+    std::env::var("SLURM_JOB_ID").ok().map(|j| j.trim().to_string()).filter(|j| !j.is_empty())
+}
+
 /// The holder recorded in a lock file.
 struct Holder {
     pid: u32,
     host: String,
     since: u64,
+    slurm_job: Option<String>,
 }
 
 fn parse(text: &str) -> Option<Holder> {
@@ -63,6 +73,7 @@ fn parse(text: &str) -> Option<Holder> {
         pid: field("pid")?.parse().ok()?,
         host: field("host")?.to_string(),
         since: field("since_unix_s").and_then(|s| s.parse().ok()).unwrap_or(0),
+        slurm_job: field("slurm_job").map(str::to_string),
     })
 }
 
@@ -70,6 +81,11 @@ impl Lock {
     /// Takes the lock of sweep folder `dir` (which must exist), for
     /// `what` (named in the file, e.g. `pfric sweep`).
     pub fn acquire(dir: &Path, what: &str) -> Result<Lock, SweepError> {
+        Self::acquire_in_job(dir, what, slurm_job())
+    }
+
+    /// [`Self::acquire`] for a process in Slurm job `job` (None: outside Slurm).
+    fn acquire_in_job(dir: &Path, what: &str, job: Option<String>) -> Result<Lock, SweepError> {
         let path = dir.join(LOCK_FILE);
         let me = std::process::id();
         let here = host();
@@ -78,7 +94,10 @@ impl Lock {
             match std::fs::OpenOptions::new().write(true).create_new(true).open(&path) {
                 Ok(mut f) => {
                     let since = SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_secs());
-                    let text = format!("pid={me}\nhost={here}\nsince_unix_s={since}\ncommand={what}\n");
+                    let mut text = format!("pid={me}\nhost={here}\nsince_unix_s={since}\ncommand={what}\n");
+                    if let Some(j) = &job {
+                        text.push_str(&format!("slurm_job={j}\n"));
+                    }
                     f.write_all(text.as_bytes()).and_then(|_| f.sync_all()).map_err(SweepError::io(&path))?;
                     return Ok(Lock { path, owner: true });
                 }
@@ -94,6 +113,8 @@ impl Lock {
                         return Err(held(&path, &h, "its process still runs"));
                     }
                 },
+                // An earlier instance of this requeued Slurm job, elsewhere.
+                Some(h) if job.is_some() && h.slurm_job == job => true,
                 Some(h) => return Err(held(&path, &h, "on another host, which this one cannot check")),
                 None => {
                     let age = std::fs::metadata(&path).and_then(|m| m.modified()).ok().and_then(|t| t.elapsed().ok());
@@ -167,6 +188,18 @@ mod tests {
         std::fs::write(&path, "pid=1\nhost=elsewhere-node-7\nsince_unix_s=0\n").unwrap();
         let e = Lock::acquire(dir.path(), "test").unwrap_err().to_string();
         assert!(e.contains("elsewhere-node-7") && e.contains("another host"), "{e}");
+        // Another host, but this very Slurm job (requeued onto another
+        // node): the earlier instance is gone, its lock taken over.
+        let job = || Some("4242".to_string());
+        std::fs::write(&path, "pid=1\nhost=elsewhere-node-7\nsince_unix_s=0\nslurm_job=4242\n").unwrap();
+        let taken = Lock::acquire_in_job(dir.path(), "test", job());
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.contains("slurm_job=4242") && text.contains(&format!("pid={}\n", std::process::id())), "{text}");
+        drop(taken.unwrap());
+        // Another job's lock on another host stays refused.
+        std::fs::write(&path, "pid=1\nhost=elsewhere-node-7\nsince_unix_s=0\nslurm_job=17\n").unwrap();
+        let refused = Lock::acquire_in_job(dir.path(), "test", job());
+        assert!(refused.unwrap_err().to_string().contains("another host"));
         // A dead pid on this host: stale, taken over. A child that has
         // exited and been waited for has a pid that no process holds.
         let mut child = std::process::Command::new("true").spawn().unwrap();
