@@ -122,9 +122,13 @@ def test_a_bad_key_raises_naming_it_and_the_file():
 
 
 def test_a_value_out_of_range_names_the_accepted_range():
+    # A value from set= is a --set: the message blames it, not the case file,
+    # and says which value of the file it replaced.
     with pytest.raises(pfric.PfricError) as e:
         pfric.cycle(CASE, set={"skirt.clearance_um": 5000})
-    assert "`skirt.clearance_um` = 5000" in str(e.value) and "accepted range -200 to 1000 um" in str(e.value)
+    text = str(e.value)
+    assert text.startswith("--set skirt.clearance_um=5000: out of range") and "accepted range -200 to 1000 um" in text
+    assert f"given instead of the 50.0 of {CASE}" in text
 
 
 def test_a_bad_key_in_a_dict_names_the_dict():
