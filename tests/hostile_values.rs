@@ -5,27 +5,11 @@
 //! (or the `--set`), the key or line, and what is accepted.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn pfric() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_pfric"))
-}
-
-fn case() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases/waukesha-f18gl.toml").canonicalize().unwrap()
-}
-
-/// The coarse rigid variant.
-const RIGID: [&str; 8] = [
-    "--set",
-    "film.axial_nodes=8",
-    "--set",
-    "film.circumferential_nodes=4",
-    "--set",
-    "compliance.model=rigid",
-    "--set",
-    "solver.max_cycles=2",
-];
+#[path = "common/sweep_grid.rs"]
+mod sweep_grid;
+use sweep_grid::{base_case as case, pfric, COARSE_RIGID as RIGID};
 
 /// `pfric cycle` on `file` into `out` with the rigid variant, `extra`
 /// arguments after it, no pictures.

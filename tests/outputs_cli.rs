@@ -15,29 +15,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-fn pfric() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_pfric"))
-}
-
-fn base_case() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases/waukesha-f18gl.toml").canonicalize().unwrap()
-}
-
-/// The coarse rigid variant, as `--set` arguments.
-const COARSE: [&str; 8] = [
-    "--set",
-    "film.axial_nodes=8",
-    "--set",
-    "film.circumferential_nodes=4",
-    "--set",
-    "compliance.model=rigid",
-    "--set",
-    "solver.max_cycles=2",
-];
-
-/// The same as a grid's `[set]` table.
-const COARSE_SET: &str =
-    "[set]\nfilm.axial_nodes = 8\nfilm.circumferential_nodes = 4\ncompliance.model = \"rigid\"\nsolver.max_cycles = 2\n";
+#[path = "common/sweep_grid.rs"]
+mod sweep_grid;
+use sweep_grid::{base_case, pfric, COARSE_RIGID as COARSE, COARSE_RIGID_SET as COARSE_SET};
 
 fn cycle(out: &Path, extra: &[&str]) -> Output {
     pfric()

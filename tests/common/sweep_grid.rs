@@ -1,7 +1,9 @@
 //! Shared support for the tests of `pfric sweep --slurm` (tests/cluster_cli.rs
-//! without Slurm, tests/slurm_cli.rs with a real one): the binary, a coarse
-//! rigid grid around the shipped Waukesha case (each run well under a
-//! second), and sweep.csv read without its wall-time column.
+//! without Slurm, tests/slurm_cli.rs with a real one) and of issue 13's
+//! hostile inputs and outputs (tests/hostile_values.rs, tests/outputs_cli.rs):
+//! the binary, the shipped Waukesha case and its coarse rigid variant, a
+//! coarse rigid grid around it (each run well under a second), and sweep.csv
+//! read without its wall-time column.
 //! Include with `#[path = "common/sweep_grid.rs"] mod sweep_grid;`.
 #![allow(dead_code)]
 
@@ -16,13 +18,29 @@ pub fn base_case() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases/waukesha-f18gl.toml").canonicalize().unwrap()
 }
 
+/// Issue 13's coarse rigid variant of the shipped case, as `--set`
+/// arguments: 8 x 4 film nodes, a rigid skirt, at most two cycles.
+pub const COARSE_RIGID: [&str; 8] = [
+    "--set",
+    "film.axial_nodes=8",
+    "--set",
+    "film.circumferential_nodes=4",
+    "--set",
+    "compliance.model=rigid",
+    "--set",
+    "solver.max_cycles=2",
+];
+
+/// [`COARSE_RIGID`] as a grid's `[set]` table.
+pub const COARSE_RIGID_SET: &str =
+    "[set]\nfilm.axial_nodes = 8\nfilm.circumferential_nodes = 4\ncompliance.model = \"rigid\"\nsolver.max_cycles = 2\n";
+
 /// A full-factorial grid of 6 runs (3 clearances x 2 oils) on a coarse
 /// film grid, a rigid skirt and at most 2 cycles, written as `dir/name`.
 pub fn small_grid(dir: &Path, name: &str) -> PathBuf {
     let path = dir.join(name);
     let text = format!(
-        "[grid]\nbase = {:?}\ndesign = \"full-factorial\"\n\
-         [set]\nfilm.axial_nodes = 8\nfilm.circumferential_nodes = 4\ncompliance.model = \"rigid\"\nsolver.max_cycles = 2\n\
+        "[grid]\nbase = {:?}\ndesign = \"full-factorial\"\n{COARSE_RIGID_SET}\
          [[axis]]\nkey = \"skirt.clearance_um\"\nvalues = [30.0, 50.0, 80.0]\n\
          [[axis]]\nkey = \"oil.grade\"\nvalues = [\"SAE-20\", \"SAE-40\"]\n",
         base_case().display().to_string()
