@@ -8,29 +8,21 @@
 //! Run: `cargo bench -p pfric-dynamics --bench cycle`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use pfric_dynamics::compliance::{SkirtGrid, SkirtShell};
-use pfric_dynamics::cycle::{run, Coupling, CycleOptions, EngineCase, Silent};
+use pfric_dynamics::compliance::SkirtShell;
+use pfric_dynamics::cycle::{run, ComplianceSource, Coupling, CycleOptions, Engine, Silent};
 use pfric_dynamics::reference::waukesha_like;
 
-fn compliant(coupling: Coupling) -> EngineCase {
+fn compliant(coupling: Coupling) -> Engine {
     let mut c = waukesha_like();
-    let grid = SkirtGrid::new(
-        c.film.axial_nodes,
-        c.film.circumferential_nodes,
-        c.skirt.scaled_length(),
-        c.skirt.radius * c.skirt.scaled_arc(),
-    )
-    .expect("reference grid");
-    let m = SkirtShell::aluminium(c.skirt.radius, 5e-3).compliance(&grid).expect("reference shell");
-    c.compliance = [Some(m.clone()), Some(m)];
+    c.compliance = ComplianceSource::Shell(SkirtShell::aluminium(c.skirt.radius, 5e-3));
     c.coupling = coupling;
-    c
+    Engine::new(c).expect("reference engine builds")
 }
 
 fn cycle(c: &mut Criterion) {
     let options = CycleOptions { max_cycles: 6, ..Default::default() };
     let cases = [
-        ("rigid", waukesha_like()),
+        ("rigid", Engine::new(waukesha_like()).expect("reference engine builds")),
         ("compliant-newton", compliant(Coupling::Newton { tolerance: 1e-8, max_iterations: 200 })),
         (
             "compliant-fixed-point",

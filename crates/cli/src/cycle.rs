@@ -5,13 +5,13 @@
 //! goes to stderr (and only to a terminal); `--quiet` turns it off.
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use pfric_dynamics::cycle::{run, CycleError, CycleObserver, CycleResult};
+use pfric_dynamics::cycle::{run_refining, CycleError, CycleObserver, CycleResult, FirstAttempt};
 
 use crate::cycle_case::{build, KEYS};
 use crate::cycle_output::{summary_json, write_cycle_csv, write_plots, write_snapshots, write_summary_json};
@@ -78,115 +78,77 @@ impl CycleObserver for Progress {
     }
 }
 
-/// A run of a case file, with the finer-grid retry of `solver.refine_on_failure`.
+/// A run of a case file, with the finer-grid retry of `solver.refine_on_failure`
+/// ([`run_refining`]).
 pub struct Attempt {
-    /// The values of the run that produced `result` (the refined grid's, after a retry).
+    /// The case file's values, as read (once).
     pub values: keys::Values,
-    /// Its case.
+    /// Its case; after a retry, the engine is the finer grid's.
     pub case: crate::cycle_case::CycleCase,
     /// The outcome.
     pub result: std::result::Result<CycleResult, CycleError>,
-    /// After a retry: the first grid (axial, circumferential nodes) and its error.
-    pub retried_from: Option<([i64; 2], String)>,
+    /// After a retry: the first grid and its failure.
+    pub first_attempt: Option<FirstAttempt>,
 }
 
 impl Attempt {
+    /// The film grid of the run that produced `result`: axial,
+    /// circumferential nodes.
+    pub fn film_grid(&self) -> [usize; 2] {
+        let film = &self.case.engine.case().film;
+        [film.axial_nodes, film.circumferential_nodes]
+    }
+
     /// summary.json's `first_attempt` after a retry: the first grid's
     /// `film_axial_nodes`, `film_circumferential_nodes` and its `error`.
     pub fn first_attempt_json(&self) -> Option<serde_json::Value> {
-        let (grid, error) = self.retried_from.as_ref()?;
+        let first = self.first_attempt.as_ref()?;
         Some(serde_json::json!({
-            "film_axial_nodes": grid[0],
-            "film_circumferential_nodes": grid[1],
-            "error": error,
+            "film_axial_nodes": first.film_nodes[0],
+            "film_circumferential_nodes": first.film_nodes[1],
+            "error": error_chain(&first.error),
         }))
     }
 
     /// The same in one line, for a sweep.csv cell: `20 x 10: <error>`.
     pub fn first_attempt_text(&self) -> Option<String> {
-        let (grid, error) = self.retried_from.as_ref()?;
-        Some(format!("{} x {}: {error}", grid[0], grid[1]))
+        let first = self.first_attempt.as_ref()?;
+        Some(format!("{} x {}: {}", first.film_nodes[0], first.film_nodes[1], error_chain(&first.error)))
     }
 }
 
-/// Whether a failed run failed in the deformation coupling (which a finer
-/// film grid mends, docs/grid-study.md).
-fn coupling_failed(e: &CycleError) -> bool {
-    let mut source: Option<&dyn std::error::Error> = Some(e);
-    while let Some(err) = source {
-        if let Some(pfric_dynamics::DynamicsError::Coupling { .. }) =
-            err.downcast_ref::<pfric_dynamics::DynamicsError>()
-        {
-            return true;
-        }
-        source = err.source();
-    }
-    false
-}
-
-/// The film grid a case's values ask for: axial, circumferential nodes.
-pub fn film_grid(values: &keys::Values) -> [i64; 2] {
-    [values.int("film.axial_nodes"), values.int("film.circumferential_nodes")]
-}
-
-/// Film grid of the retry: 1.5 times as many nodes each way.
-fn refined(nodes: i64) -> i64 {
-    (nodes * 3 + 1) / 2
-}
-
-/// Reads `file` with `sets`, runs it, and, when the run fails in the
-/// deformation coupling and `solver.refine_on_failure` is on, runs it once
-/// more on a film grid 1.5 times as fine each way (a coarse grid's rupture
-/// boundary can keep switching nodes with every coupling iterate; the finer
-/// grid converges, docs/grid-study.md). The retry is recorded, never hidden.
-///
-/// `values` and `case` are `file` read with `sets` and built (the caller
-/// has them already); the snapshots asked for are the case's.
-pub fn run_case(
-    file: &Path,
-    sets: &[(String, String)],
-    values: keys::Values,
-    case: crate::cycle_case::CycleCase,
-    observer: &mut dyn CycleObserver,
-) -> Result<Attempt> {
-    let snapshots = case.options.snapshots_deg.clone();
-    let result = run(&case.engine, &case.options, observer);
-    let first = match result {
-        Err(e) if coupling_failed(&e) && values.bool("solver.refine_on_failure") => e,
-        result => return Ok(Attempt { values, case, result, retried_from: None }),
-    };
-    let grid = film_grid(&values);
-    let mut finer = sets.to_vec();
-    finer.push(("film.axial_nodes".into(), refined(grid[0]).to_string()));
-    finer.push(("film.circumferential_nodes".into(), refined(grid[1]).to_string()));
-    let values = keys::read(KEYS, file, &finer)
-        .with_context(|| format!("the retry on a finer film grid after: {}", error_chain(&first)))?;
-    let mut case = build(&values)?;
-    case.options.snapshots_deg = snapshots;
-    let result = run(&case.engine, &case.options, observer);
-    Ok(Attempt { values, case, result, retried_from: Some((grid, error_chain(&first))) })
+/// Runs a built case (`values` read, `case` built from them), retrying a
+/// deformation-coupling failure on a finer film grid when
+/// `solver.refine_on_failure` is on (dynamics' [`run_refining`]).
+pub fn run_case(values: keys::Values, case: crate::cycle_case::CycleCase, observer: &mut dyn CycleObserver) -> Attempt {
+    let crate::cycle_case::CycleCase { engine, options, name } = case;
+    let run = run_refining(engine, &options, observer);
+    let case = crate::cycle_case::CycleCase { engine: run.engine, options, name };
+    Attempt { values, case, result: run.result, first_attempt: run.first_attempt }
 }
 
 /// summary.json's keys about the run rather than the cycle: `case`,
 /// `case_file`, `wall_s`, `inputs` (the keys given) and, after a retry,
 /// `first_attempt` (the caller adds `status`).
-pub fn summary_extra(
-    values: &keys::Values,
-    case_name: &str,
-    wall_s: f64,
-    first_attempt: Option<serde_json::Value>,
-) -> serde_json::Map<String, serde_json::Value> {
+pub fn summary_extra(attempt: &Attempt, wall_s: f64) -> serde_json::Map<String, serde_json::Value> {
+    let values = &attempt.values;
     let mut extra = serde_json::Map::new();
-    extra.insert("case".into(), case_name.into());
+    extra.insert("case".into(), attempt.case.name.clone().into());
     extra.insert("case_file".into(), values.file.display().to_string().into());
     extra.insert("wall_s".into(), wall_s.into());
-    let given: serde_json::Map<String, serde_json::Value> = values
-        .given()
+    // After a retry the inputs show the grid that ran.
+    let mut given = values.given().clone();
+    if attempt.first_attempt.is_some() {
+        let [axial, circumferential] = attempt.film_grid();
+        given.insert("film.axial_nodes", toml::Value::Integer(axial as i64));
+        given.insert("film.circumferential_nodes", toml::Value::Integer(circumferential as i64));
+    }
+    let given: serde_json::Map<String, serde_json::Value> = given
         .iter()
         .map(|(k, v)| (k.to_string(), serde_json::to_value(v).unwrap_or(serde_json::Value::Null)))
         .collect();
     extra.insert("inputs".into(), given.into());
-    if let Some(first) = first_attempt {
+    if let Some(first) = attempt.first_attempt_json() {
         extra.insert("first_attempt".into(), first);
     }
     extra
@@ -230,14 +192,14 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
     });
     let mut progress = Progress { bar, max_cycles: case.options.max_cycles };
     let t0 = Instant::now();
-    let attempt = run_case(&args.case, &sets, values, case, &mut progress)?;
-    let first_attempt = attempt.first_attempt_json();
-    let Attempt { values, case, result, retried_from } = attempt;
+    let attempt = run_case(values, case, &mut progress);
     let wall = t0.elapsed().as_secs_f64();
     if let Some(b) = &progress.bar {
         b.finish_and_clear();
     }
-    let mut extra = summary_extra(&values, &case.name, wall, first_attempt);
+    let mut extra = summary_extra(&attempt, wall);
+    let grid = attempt.film_grid();
+    let Attempt { values, case, result, first_attempt } = attempt;
     let mut result = match result {
         Ok(r) => r,
         Err(e) => {
@@ -263,9 +225,8 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
                 .with_context(|| format!("writing {}", path.display()))
                 .with_context(unwritten)?;
             staged.commit()?;
-            let retry = match &retried_from {
-                Some((first, _)) => {
-                    let grid = film_grid(&values);
+            let retry = match &first_attempt {
+                Some(FirstAttempt { film_nodes: first, .. }) => {
                     format!(
                         " on the {} x {} film grid, after its coupling had failed on {} x {} (summary.json: \
                          first_attempt)",
@@ -287,8 +248,8 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
     // The ParaView frames first: with frames at every row, the fields of
     // the rows are kept for them only, not as snapshot files.
     let frames = if args.vtk {
-        let (pvd, n) =
-            crate::vtk::write_vtk(&stage, &case.engine, &result.rows, &result.snapshots).with_context(unwritten)?;
+        let (pvd, n) = crate::vtk::write_vtk(&stage, case.engine.case(), &result.rows, &result.snapshots)
+            .with_context(unwritten)?;
         if every_row {
             result.snapshots.clear();
         }
@@ -306,8 +267,7 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
     let s = summary_json(&result, extra);
     let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
     writeln!(out, "pfric cycle {}  ->  {}", values.file.display(), dir.display())?;
-    if let Some((first, _)) = &retried_from {
-        let grid = film_grid(&values);
+    if let Some(FirstAttempt { film_nodes: first, .. }) = &first_attempt {
         writeln!(
             out,
             "  the deformation coupling failed on the {} x {} film grid (summary.json: first_attempt); re-ran on {} x {}",

@@ -5,17 +5,20 @@
 
 use anyhow::{bail, Context, Result};
 
-use pfric_contact::{GreenwoodTripp, Material, Roughness};
-use pfric_dynamics::compliance::{ComplianceMatrix, EdgeSupport, SkirtGrid, SkirtShell, MAX_DENSE_NODES};
+use pfric_contact::Material;
+use pfric_dynamics::compliance::{EdgeSupport, SkirtShell, MAX_DENSE_NODES};
 use pfric_dynamics::cycle::{
-    ContactSettings, Coupling, CycleOptions, EngineCase, FilmSettings, FilmStorage, Texture, Thermal, Viscosity,
+    ComplianceSource, CondensedCompliance, ContactSettings, Coupling, CycleOptions, Engine, EngineCase, FilmSettings,
+    FilmStorage, Texture, Thermal, Viscosity,
 };
 use pfric_dynamics::gas::{CylinderGeometry, CylinderPressure, Interpolation, SingleZoneParams};
 use pfric_dynamics::kinematics::{omega_from_rpm, SliderCrank};
 use pfric_dynamics::liner::{LinerTemperature, SkirtOilTemperature};
 use pfric_dynamics::lubricant::{Oil, OilLibrary};
 use pfric_dynamics::piston::PistonInertia;
+use pfric_dynamics::skirt::Side;
 use pfric_dynamics::skirt::{Profile, SkirtGeometry};
+use pfric_dynamics::DynamicsError;
 use pfric_reynolds::waviness::WaveProfile;
 use pfric_reynolds::Cavitation;
 
@@ -332,8 +335,8 @@ fn parse_fe_compliance(v: &Values, path: &std::path::Path, text: &str) -> Result
 
 /// A validated case turned into the dynamics crate's inputs.
 pub struct CycleCase {
-    /// The engine and piston.
-    pub engine: EngineCase,
+    /// The engine and piston, validated: side meshes and compliance built.
+    pub engine: Engine,
     /// Integration and output settings (snapshots added by the caller).
     pub options: CycleOptions,
     /// Case name.
@@ -437,7 +440,6 @@ pub fn build(v: &Values) -> Result<CycleCase> {
         circumferential_nodes: v.int("film.circumferential_nodes") as usize,
         cavitation,
         oil_film: if v.bool("oil.flooded") { None } else { Some(v.real("oil.film_um")) },
-        boundary_pressure: 0.0,
         cavitation_pressure: v.real("film.cavitation_bar"),
         storage: match v.text("film.storage") {
             "transient" => FilmStorage::Transient,
@@ -505,15 +507,17 @@ pub fn build(v: &Values) -> Result<CycleCase> {
     let contact = match v.text("contact.model") {
         "none" => None,
         _ => {
-            let sigma = texture.roughness.max(1e-9);
-            let roughness = Roughness::new(sigma, v.real("contact.eta_beta_sigma"), v.real("contact.sigma_over_beta"))
-                .map_err(|e| err("contact", &e))?;
             let skirt_mat = Material::new(v.real("skirt.youngs_gpa"), v.real("skirt.poisson"))
                 .map_err(|e| err("skirt.youngs_gpa", &e))?;
             let liner_mat = Material::new(v.real("liner.youngs_gpa"), v.real("liner.poisson"))
                 .map_err(|e| err("liner.youngs_gpa", &e))?;
-            let asperities = GreenwoodTripp::new(roughness, &skirt_mat, &liner_mat).map_err(|e| err("contact", &e))?;
-            Some(ContactSettings { asperities, boundary_friction: v.real("contact.boundary_friction") })
+            Some(ContactSettings {
+                eta_beta_sigma: v.real("contact.eta_beta_sigma"),
+                sigma_over_beta: v.real("contact.sigma_over_beta"),
+                skirt: skirt_mat,
+                liner: liner_mat,
+                boundary_friction: v.real("contact.boundary_friction"),
+            })
         }
     };
     let coupling = || match v.text("compliance.coupling") {
@@ -527,49 +531,31 @@ pub fn build(v: &Values) -> Result<CycleCase> {
             max_iterations: v.int("compliance.max_iterations") as usize,
         },
     };
-    // The compliance acts on the film grid's nodes; a rigid skirt has none,
-    // and so no limit on them but the keys' own.
-    let grid = || -> Result<SkirtGrid> {
-        let nodes = film.axial_nodes * film.circumferential_nodes;
-        if nodes > MAX_DENSE_NODES {
-            let mut sources = vec![v.source_of("film.axial_nodes"), v.source_of("film.circumferential_nodes")];
-            sources.dedup();
-            bail!(
-                "{}: `film.axial_nodes` x `film.circumferential_nodes` = {} x {} = {nodes} nodes per side: a \
-                 compliant skirt (`compliance.model = \"{}\"`) holds a dense compliance of at most \
-                 {MAX_DENSE_NODES} nodes per side ({:.1} GB); use fewer nodes, or `compliance.model = \"rigid\"`",
-                sources.join(", "),
-                film.axial_nodes,
-                film.circumferential_nodes,
-                v.text("compliance.model"),
-                (MAX_DENSE_NODES * MAX_DENSE_NODES * 8) as f64 / 1e9
-            );
-        }
-        SkirtGrid::new(film.axial_nodes, film.circumferential_nodes, skirt.scaled_length(), radius * skirt.scaled_arc())
-            .map_err(|e| err("compliance", &e))
+    // The FE files of each side (the anti-thrust side takes the thrust
+    // side's when it has none), for naming them in an error.
+    let fe_files = |side: Side| -> Option<(&'static str, &std::path::Path)> {
+        let thrust = v.path_opt("compliance.thrust_file")?;
+        Some(match side {
+            Side::Thrust => ("compliance.thrust_file", thrust),
+            Side::AntiThrust => {
+                ("compliance.antithrust_file", v.path_opt("compliance.antithrust_file").unwrap_or(thrust))
+            }
+        })
     };
     let (compliance, coupling) = match v.text("compliance.model") {
-        "rigid" => ([None, None], Coupling::Rigid),
+        "rigid" => (ComplianceSource::Rigid, Coupling::Rigid),
         "file" => {
-            let grid = grid()?;
-            let thrust = v.path_opt("compliance.thrust_file").with_context(|| {
-                format!("{file}: `compliance.thrust_file` is required for `compliance.model = \"file\"`")
-            })?;
-            let anti = v.path_opt("compliance.antithrust_file").unwrap_or(thrust);
-            let load = |path: &std::path::Path, key: &str| -> Result<ComplianceMatrix> {
+            if v.path_opt("compliance.thrust_file").is_none() {
+                bail!("{file}: `compliance.thrust_file` is required for `compliance.model = \"file\"`");
+            }
+            let load = |side: Side| -> Result<CondensedCompliance> {
+                let (key, path) = fe_files(side).expect("checked above");
                 let fe = read_fe_compliance(v, path).with_context(|| format!("{}: `{key}`", v.source_of(key)))?;
-                let (c, _) =
-                    ComplianceMatrix::from_fe(&grid, &fe.nodes.z_m, &fe.nodes.s_m, &fe.matrix.values, 0.1 * grid.dz())
-                        .map_err(|e| anyhow::anyhow!("{file}: `{key}` ({}): {e}", path.display()))?;
-                Ok(c)
+                Ok(CondensedCompliance { z_m: fe.nodes.z_m, s_m: fe.nodes.s_m, g_m_per_n: fe.matrix.values })
             };
-            (
-                [Some(load(thrust, "compliance.thrust_file")?), Some(load(anti, "compliance.antithrust_file")?)],
-                coupling(),
-            )
+            (ComplianceSource::Fe(Box::new([load(Side::Thrust)?, load(Side::AntiThrust)?])), coupling())
         }
         _ => {
-            let grid = grid()?;
             let mut shell = SkirtShell::aluminium(radius, v.real("compliance.thickness_mm"));
             shell.youngs_modulus_pa = v.real("compliance.youngs_gpa");
             shell.poisson_ratio = v.real("compliance.poisson");
@@ -577,24 +563,24 @@ pub fn build(v: &Values) -> Result<CycleCase> {
                 "clamped" => EdgeSupport::Clamped,
                 _ => EdgeSupport::SimplySupported,
             };
-            let c = shell.compliance(&grid).map_err(|e| err("compliance", &e))?;
-            ([Some(c.clone()), Some(c)], coupling())
+            (ComplianceSource::Shell(shell), coupling())
         }
     };
-    let step = v.real("solver.output_step_deg");
-    if ((720.0 / step) - (720.0 / step).round()).abs() > 1e-9 {
-        bail!("{file}: `solver.output_step_deg` = {step}: must divide 720");
-    }
     let options = CycleOptions {
         rtol: v.real("solver.rtol"),
         atol_eccentricity: v.real("solver.atol_um"),
         max_cycles: v.int("solver.max_cycles") as usize,
         periodic_tolerance: v.real("solver.periodic_tolerance_um"),
-        output_step_deg: step,
+        output_step_deg: v.real("solver.output_step_deg"),
         max_step_deg: v.real("solver.max_step_deg"),
         max_dh_over_h: v.real("solver.max_dh_over_h"),
+        refine_on_failure: v.bool("solver.refine_on_failure"),
         ..CycleOptions::default()
     };
+    options.validate().map_err(|e| match e {
+        DynamicsError::InvalidInput { key, reason } => anyhow::anyhow!("{}: `{key}` = {reason}", v.source_of(key)),
+        e => anyhow::anyhow!("{file}: {e}"),
+    })?;
     let name = v.text_opt("case.name").map(str::to_string).unwrap_or_else(|| {
         v.file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "case".into())
     });
@@ -620,26 +606,49 @@ pub fn build(v: &Values) -> Result<CycleCase> {
     } else {
         None
     };
-    Ok(CycleCase {
-        engine: EngineCase {
-            crank,
-            omega,
-            bore,
-            pressure,
-            inertia,
-            skirt,
-            film,
-            texture,
-            viscosity,
-            contact,
-            compliance,
-            coupling,
-            elastic_squeeze: v.bool("compliance.elastic_squeeze"),
-            thermal,
+    let engine = EngineCase {
+        crank,
+        omega,
+        bore,
+        pressure,
+        inertia,
+        skirt,
+        film,
+        texture,
+        viscosity,
+        contact,
+        compliance,
+        coupling,
+        elastic_squeeze: v.bool("compliance.elastic_squeeze"),
+        thermal,
+    };
+    // The side meshes, the compliance on the film grid and the contact law,
+    // built once by the dynamics crate; its errors named by their keys.
+    let engine = Engine::new(engine).map_err(|e| match e {
+        DynamicsError::DenseCompliance { axial_nodes, circumferential_nodes } => {
+            let mut sources = vec![v.source_of("film.axial_nodes"), v.source_of("film.circumferential_nodes")];
+            sources.dedup();
+            anyhow::anyhow!(
+                "{}: `film.axial_nodes` x `film.circumferential_nodes` = {} x {} = {} nodes per side: a \
+                 compliant skirt (`compliance.model = \"{}\"`) holds a dense compliance of at most \
+                 {MAX_DENSE_NODES} nodes per side ({:.1} GB); use fewer nodes, or `compliance.model = \"rigid\"`",
+                sources.join(", "),
+                axial_nodes,
+                circumferential_nodes,
+                axial_nodes * circumferential_nodes,
+                v.text("compliance.model"),
+                (MAX_DENSE_NODES * MAX_DENSE_NODES * 8) as f64 / 1e9
+            )
+        }
+        DynamicsError::Compliance { side: Some(side), source } => match fe_files(side) {
+            Some((key, path)) => anyhow::anyhow!("{file}: `{key}` ({}): {source}", path.display()),
+            None => err("compliance", &source),
         },
-        options,
-        name,
-    })
+        DynamicsError::Compliance { side: None, source } => err("compliance", &source),
+        DynamicsError::ContactLaw(source) => err("contact", &source),
+        e => anyhow::anyhow!("{file}: {e}"),
+    })?;
+    Ok(CycleCase { engine, options, name })
 }
 
 /// docs/case-reference.md, generated from [`KEYS`].
@@ -682,7 +691,7 @@ mod tests {
         rigid.push(("compliance.model".into(), "rigid".into()));
         let v = crate::keys::read(KEYS, &shipped_case(), &rigid).unwrap();
         let case = build(&v).unwrap();
-        assert_eq!(case.engine.film.axial_nodes * case.engine.film.circumferential_nodes, 160_000);
+        assert_eq!(case.engine.case().film.axial_nodes * case.engine.case().film.circumferential_nodes, 160_000);
         let v = crate::keys::read(KEYS, &shipped_case(), &sets(&big)).unwrap();
         let e = build(&v).err().expect("a compliant skirt is limited").to_string();
         assert!(e.contains(&MAX_DENSE_NODES.to_string()), "{e}");

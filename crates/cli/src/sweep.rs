@@ -289,10 +289,9 @@ impl Runner for EngineRunner {
         let case = build(&values).map_err(|e| format!("{e:#}"))?;
         // A coupling failure is retried on a finer film grid (with
         // solver.refine_on_failure); the grid run is in the figures.
-        let attempt =
-            crate::cycle::run_case(&self.base, &sets, values, case, &mut Silent).map_err(|e| format!("{e:#}"))?;
+        let attempt = crate::cycle::run_case(values, case, &mut Silent);
         let (first_json, first_text) = (attempt.first_attempt_json(), attempt.first_attempt_text());
-        let grid = crate::cycle::film_grid(&attempt.values);
+        let grid = attempt.film_grid();
         let result = attempt.result.map_err(|e| match &first_text {
             // A failed run's figures are empty, so the error names both attempts.
             Some(first) => format!(

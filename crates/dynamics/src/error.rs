@@ -4,6 +4,9 @@
 use pfric_contact::ContactError;
 use pfric_reynolds::FilmError;
 
+use crate::compliance::{ComplianceError, MAX_DENSE_NODES};
+use crate::skirt::Side;
+
 /// An error of the piston dynamics.
 #[derive(Debug, thiserror::Error)]
 pub enum DynamicsError {
@@ -15,6 +18,32 @@ pub enum DynamicsError {
         /// What is wrong and what is accepted.
         reason: String,
     },
+    /// A compliant skirt's film grid has more nodes per side than its dense
+    /// compliance can hold ([`MAX_DENSE_NODES`]).
+    #[error(
+        "{axial_nodes} x {circumferential_nodes} = {} film nodes per side: a compliant skirt holds a dense compliance \
+         of at most {MAX_DENSE_NODES} nodes per side ({:.1} GB)",
+        axial_nodes.saturating_mul(*circumferential_nodes),
+        (MAX_DENSE_NODES * MAX_DENSE_NODES * 8) as f64 / 1e9
+    )]
+    DenseCompliance {
+        /// Nodes along the skirt.
+        axial_nodes: usize,
+        /// Nodes across each side.
+        circumferential_nodes: usize,
+    },
+    /// The compliance could not be built on the film grid.
+    #[error("{}: {source}", compliance_of(side))]
+    Compliance {
+        /// The side whose compliance failed (None: both, the built-in shell or the grid).
+        side: Option<Side>,
+        /// The compliance's error.
+        #[source]
+        source: ComplianceError,
+    },
+    /// The contact law's parameters are out of its range.
+    #[error("the contact law: {0}")]
+    ContactLaw(#[source] ContactError),
     /// A film solve failed.
     #[error("film solve on the {side} side at crank angle {ca_deg:.2} deg failed: {source}")]
     Film {
@@ -83,5 +112,13 @@ impl DynamicsError {
         } else {
             Err(Self::invalid(key, format!("{v}; must be positive")))
         }
+    }
+}
+
+/// "the thrust side's compliance", or "the compliance" for both sides.
+fn compliance_of(side: &Option<Side>) -> String {
+    match side {
+        Some(s) => format!("the {} side's compliance", s.name()),
+        None => "the compliance".into(),
     }
 }

@@ -16,7 +16,9 @@
 //! SI units inside (temperatures in deg C as the Vogel constants are), typed
 //! errors, no I/O.
 
+pub mod case;
 pub mod compliance;
+mod coupling;
 pub mod cycle;
 pub mod error;
 pub mod gas;

@@ -4,10 +4,12 @@
 //! and benches run the same problem (values the thesis does not give are the
 //! estimates of `cases/waukesha-f18gl.toml`).
 
-use pfric_contact::{GreenwoodTripp, Material, Roughness};
+use pfric_contact::Material;
 use pfric_reynolds::Cavitation;
 
-use crate::cycle::{ContactSettings, Coupling, EngineCase, FilmSettings, FilmStorage, Texture, Viscosity};
+use crate::case::{
+    ComplianceSource, ContactSettings, Coupling, EngineCase, FilmSettings, FilmStorage, Texture, Viscosity,
+};
 use crate::gas::SingleZoneParams;
 use crate::kinematics::{omega_from_rpm, SliderCrank};
 use crate::liner::{LinerTemperature, SkirtOilTemperature};
@@ -27,12 +29,7 @@ pub fn waukesha_like() -> EngineCase {
         profile: Profile::PowerLaw { drop: 30e-6, exponent: 2.0, crown_fraction: 0.55 },
         ovality: 150e-6,
     };
-    let gt = GreenwoodTripp::new(
-        Roughness::new(0.2e-6, 0.04, 0.001).expect("reference engine parameters are valid"),
-        &Material::new(72e9, 0.33).expect("reference engine parameters are valid"),
-        &Material::new(110e9, 0.28).expect("reference engine parameters are valid"),
-    )
-    .expect("reference engine parameters are valid");
+    let material = |e: f64, nu: f64| Material::new(e, nu).expect("reference engine parameters are valid");
     EngineCase {
         crank: SliderCrank::from_stroke(0.165, 0.30, 0.0).expect("reference engine parameters are valid"),
         omega: omega_from_rpm(1800.0),
@@ -54,7 +51,6 @@ pub fn waukesha_like() -> EngineCase {
             circumferential_nodes: 7,
             cavitation: Cavitation::Jfo,
             oil_film: Some(50e-6),
-            boundary_pressure: 0.0,
             cavitation_pressure: 0.0,
             storage: FilmStorage::QuasiSteady,
         },
@@ -70,8 +66,14 @@ pub fn waukesha_like() -> EngineCase {
             .expect("reference engine parameters are valid"),
             per_node: false,
         },
-        contact: Some(ContactSettings { asperities: gt, boundary_friction: 0.1 }),
-        compliance: [None, None],
+        contact: Some(ContactSettings {
+            eta_beta_sigma: 0.04,
+            sigma_over_beta: 0.001,
+            skirt: material(72e9, 0.33),
+            liner: material(110e9, 0.28),
+            boundary_friction: 0.1,
+        }),
+        compliance: ComplianceSource::Rigid,
         coupling: Coupling::Rigid,
         thermal: None,
     }

@@ -2,8 +2,18 @@
 //! cavitation): VALIDATION.md "Piston dynamics" checks that do not need a
 //! fine grid.
 
-use pfric_dynamics::cycle::{run, CycleOptions, CycleResult, EngineCase, Silent};
+use pfric_dynamics::cycle::{CycleError, CycleOptions, CycleResult, Engine, EngineCase, Silent};
 use pfric_dynamics::kinematics::omega_from_rpm;
+
+/// Runs `case` (built into its validated [`Engine`]).
+fn run(
+    case: &EngineCase,
+    options: &CycleOptions,
+    observer: &mut dyn pfric_dynamics::cycle::CycleObserver,
+) -> Result<CycleResult, CycleError> {
+    let engine = Engine::new(case.clone()).expect("the reference engine builds");
+    pfric_dynamics::cycle::run(&engine, options, observer)
+}
 
 fn case() -> EngineCase {
     pfric_dynamics::reference::waukesha_like()
@@ -93,22 +103,14 @@ fn runs_are_deterministic() {
 
 // ------------------------------------------------------------ compliant skirt
 
-use pfric_dynamics::compliance::{SkirtGrid, SkirtShell};
-use pfric_dynamics::cycle::{Coupling, CycleError, FilmStorage};
+use pfric_dynamics::compliance::SkirtShell;
+use pfric_dynamics::cycle::{ComplianceSource, Coupling, FilmStorage};
 
 /// The reference engine with the built-in shell compliance (5 mm aluminium
 /// wall) on both sides and the given coupling.
 fn compliant(coupling: Coupling) -> EngineCase {
     let mut c = case();
-    let grid = SkirtGrid::new(
-        c.film.axial_nodes,
-        c.film.circumferential_nodes,
-        c.skirt.scaled_length(),
-        c.skirt.radius * c.skirt.scaled_arc(),
-    )
-    .unwrap();
-    let m = SkirtShell::aluminium(c.skirt.radius, 5e-3).compliance(&grid).unwrap();
-    c.compliance = [Some(m.clone()), Some(m)];
+    c.compliance = ComplianceSource::Shell(SkirtShell::aluminium(c.skirt.radius, 5e-3));
     c.coupling = coupling;
     c
 }

@@ -170,10 +170,10 @@ fn run_cycle(
         snapshots.to_vec()
     };
     let t0 = Instant::now();
-    let attempt = run_case(file, sets, values, case, observer)?;
-    let first_attempt = attempt.first_attempt_json();
-    let Attempt { values, case, result, .. } = attempt;
+    let attempt = run_case(values, case, observer);
     let wall = t0.elapsed().as_secs_f64();
+    let mut extra = summary_extra(&attempt, wall);
+    let Attempt { values, case, result, .. } = attempt;
     let label = if dict.is_some() { DICT_LABEL.to_string() } else { values.file.display().to_string() };
     let mut result = match result {
         Ok(r) => r,
@@ -182,13 +182,12 @@ fn run_cycle(
         }
         Err(e) => anyhow::bail!("{label}: the cycle failed: {}", error_chain(&e)),
     };
-    let mut extra = summary_extra(&values, &case.name, wall, first_attempt);
     extra.insert("case_file".into(), label.into());
     extra.insert("status".into(), if result.summary.periodic { "ok" } else { "not-periodic" }.into());
     let frames = match vtk {
         Some(dir) => {
             std::fs::create_dir_all(dir).map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
-            let written = pfric_cli::vtk::write_vtk(dir, &case.engine, &result.rows, &result.snapshots)?;
+            let written = pfric_cli::vtk::write_vtk(dir, case.engine.case(), &result.rows, &result.snapshots)?;
             if every_row {
                 result.snapshots.clear();
             }

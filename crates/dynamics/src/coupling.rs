@@ -1,0 +1,293 @@
+//! The skirt's deformation coupled to its film, `dh = C p_total(h0 + dh)`
+//! (MODEL.md Section 8, thesis Ch. 5): the linear algebra of the Newton
+//! coupling, its Jacobian `J = I - C (dp/dh + dp_c/dh)` in the compliance
+//! or the stiffness form ([`NewtonJacobian`], [`Stiffness`]), and the
+//! constants of its globalisation (backtracking, Levenberg shift, stall
+//! acceptance, step limiter). The relaxed fixed-point iteration with
+//! Aitken's rule is the legacy method.
+
+use crate::compliance::ComplianceMatrix;
+
+/// The Newton coupling rebuilds its Jacobian when the residual falls by less
+/// than this factor in one iteration (a fresh Jacobian gives quadratic
+/// convergence; a kept one still gives a fast linear rate while the state
+/// has moved little).
+pub(crate) const NEWTON_SLOW: f64 = 0.25;
+/// Shortest fraction of a Newton step the coupling's backtracking tries
+/// before it takes the step anyway (with a fresh Jacobian).
+pub(crate) const NEWTON_MIN_DAMPING: f64 = 1.0 / 64.0;
+/// A Newton coupling whose backtracking stalls (no step lowers the
+/// residual) is accepted if its residual is within this factor of the
+/// tolerance, and counted in [`CycleCounters::coupling_stalls`].
+pub(crate) const NEWTON_STALL_FACTOR: f64 = 10.0;
+/// First Levenberg-Marquardt shift of a stalled Newton coupling (then x4 on
+/// every further stall, /4 on every full step that lowers the residual).
+pub(crate) const NEWTON_MIN_LEVENBERG: f64 = 0.25;
+/// Largest shift: beyond it the step is nearly the fixed-point one, which
+/// diverges where the skirt presses on the liner.
+pub(crate) const NEWTON_MAX_LEVENBERG: f64 = 16.0;
+/// Gap below which the Newton coupling's step limiter measures the closing
+/// against this value instead, m (a gap at or below zero, where wavy crests
+/// touch, may still close by this much).
+pub(crate) const NEWTON_GAP_FLOOR: f64 = 0.1e-6;
+
+/// The Newton coupling's Jacobian `J = I - C (S + D)` of one side, LU-factorised
+/// (dense, partial pivoting): `S = dp/dh` of the film, `D = diag(dp_c/dh)` of
+/// the contact law. `C` is positive (pressure opens the gap) and `S`, `D`
+/// are negative (a wider gap carries less pressure), so `J` is `I` plus a
+/// positive operator: well conditioned however stiff the contact, where the
+/// fixed-point iteration's contraction factor `|C (S + D)|` exceeds one.
+///
+/// Where `C` is invertible on its free nodes ([`Stiffness::of`]) the system
+/// is factorised in its stiffness form instead. With `F` the free nodes and
+/// `X` the held ones (ring belt, pin bosses: zero rows and columns of `C`),
+/// `M = S + D` and `K = C_FF^-1`, the step of `(J + mu I) d = (1 + mu) G` is
+///
+/// ```text
+/// d_X = G_X,     ((1 + mu) K - M_FF) d_F = (1 + mu) K G_F + M_FX G_X,
+/// ```
+///
+/// the same step without the `n^3` product `C M`, which is three quarters of
+/// the work of a rebuild (2 n^3 of the product, 2/3 n^3 of the
+/// factorisation). A `C` singular on its free nodes (an FE matrix
+/// interpolated from fewer FE nodes than film nodes) keeps the compliance
+/// form.
+pub(crate) struct NewtonJacobian {
+    /// `J` (compliance form, n x n) or `K - M_FF` (stiffness form).
+    pub(crate) matrix: faer::Mat<f64>,
+    pub(crate) lu: faer::linalg::solvers::PartialPivLu<f64>,
+    /// The same with the Levenberg shift, factorised, for the last `mu > 0` asked for.
+    pub(crate) shifted: Option<(f64, faer::linalg::solvers::PartialPivLu<f64>)>,
+    /// The stiffness form's `K` and node sets, and `M_FX`.
+    pub(crate) stiffness: Option<(std::sync::Arc<Stiffness>, faer::Mat<f64>)>,
+    /// Free-node right-hand side of the stiffness form.
+    pub(crate) scratch: Vec<f64>,
+    pub(crate) n: usize,
+    /// The transient film's step the film was linearised at (None: the
+    /// quasi-steady start): the elastic squeeze makes `dp/dh` grow like
+    /// `1/dt`, so a Jacobian serves only steps near its own.
+    pub(crate) step: Option<f64>,
+}
+
+/// Steps within this ratio of a Newton coupling Jacobian's own keep it: the
+/// chord iteration contracts while the Jacobian's `1/dt` part is within a
+/// factor of the true one (its error factor is about `1 - dt_J/dt`).
+pub(crate) const JACOBIAN_STEP_RATIO: std::ops::RangeInclusive<f64> = 0.5..=2.0;
+
+/// The stiffness `K = C_FF^-1` of a side's compliance on its free nodes.
+#[derive(Debug)]
+pub(crate) struct Stiffness {
+    /// Nodes whose row and column of `C` are not zero.
+    pub(crate) free: Vec<usize>,
+    /// Nodes held fixed: zero row and column of `C`.
+    pub(crate) held: Vec<usize>,
+    /// `C_FF^-1`, free x free.
+    pub(crate) k: faer::Mat<f64>,
+}
+
+impl Stiffness {
+    /// Largest entry of `C_FF K - I` accepted: beyond it `C_FF` is too near
+    /// singular for its inverse to give the Newton step to the accuracy of
+    /// the compliance form.
+    const MAX_DEFECT: f64 = 1e-8;
+
+    /// `K = C_FF^-1` by a dense LU of `C_FF`, or `None` when a node has a
+    /// zero row but not a zero column (or the reverse), or `C_FF` is
+    /// singular or too ill-conditioned (the defect of `C_FF K = I` is
+    /// measured).
+    pub(crate) fn of(compliance: &ComplianceMatrix) -> Option<Self> {
+        use faer::linalg::matmul::matmul;
+        use faer::linalg::solvers::Solve;
+        use faer::{Accum, Mat, Par};
+        let n = compliance.len();
+        let c = |i: usize, j: usize| compliance.as_row_major()[i * n + j];
+        let (mut free, mut held) = (Vec::new(), Vec::new());
+        for i in 0..n {
+            let row = (0..n).any(|j| c(i, j) != 0.0);
+            let col = (0..n).any(|j| c(j, i) != 0.0);
+            match (row, col) {
+                (true, true) => free.push(i),
+                (false, false) => held.push(i),
+                _ => return None,
+            }
+        }
+        let nf = free.len();
+        let cff = Mat::<f64>::from_fn(nf, nf, |i, j| c(free[i], free[j]));
+        let mut k = Mat::<f64>::identity(nf, nf);
+        cff.partial_piv_lu().solve_in_place(k.as_mut());
+        if !(0..nf).all(|j| k.col(j).iter().all(|v| v.is_finite())) {
+            return None;
+        }
+        let mut defect = Mat::<f64>::identity(nf, nf);
+        matmul(defect.as_mut(), Accum::Add, cff.as_ref(), k.as_ref(), -1.0, Par::Seq);
+        let worst = (0..nf).flat_map(|j| defect.col(j).iter()).fold(0.0_f64, |m, v| m.max(v.abs()));
+        (worst <= Self::MAX_DEFECT).then_some(Self { free, held, k })
+    }
+}
+
+impl NewtonJacobian {
+    pub(crate) fn new(
+        compliance: &ComplianceMatrix,
+        stiffness: Option<&std::sync::Arc<Stiffness>>,
+        sensitivity: &[f64],
+        contact_slope: &[f64],
+    ) -> Self {
+        use faer::linalg::matmul::matmul;
+        use faer::{Accum, Mat, MatRef, Par};
+        let n = compliance.len();
+        let s = MatRef::from_column_major_slice(sensitivity, n, n);
+        let m = |r: usize, c: usize| s[(r, c)] + if r == c { contact_slope[c] } else { 0.0 };
+        let (j, stiffness) = match stiffness {
+            Some(st) => {
+                let (free, held) = (&st.free, &st.held);
+                let j = Mat::<f64>::from_fn(free.len(), free.len(), |r, c| st.k[(r, c)] - m(free[r], free[c]));
+                let m_fx = Mat::<f64>::from_fn(free.len(), held.len(), |r, c| m(free[r], held[c]));
+                (j, Some((st.clone(), m_fx)))
+            }
+            None => {
+                let c = MatRef::from_row_major_slice(compliance.as_row_major(), n, n);
+                let mut mm = s.to_owned();
+                for (k, d) in contact_slope.iter().enumerate() {
+                    mm[(k, k)] += d;
+                }
+                let mut j = Mat::<f64>::identity(n, n);
+                matmul(j.as_mut(), Accum::Add, c, mm.as_ref(), -1.0, Par::Seq);
+                (j, None)
+            }
+        };
+        let nf = j.nrows();
+        Self { lu: j.partial_piv_lu(), matrix: j, shifted: None, stiffness, scratch: vec![0.0; nf], n, step: None }
+    }
+
+    /// Overwrites `rhs` with the step `(J + mu I)^-1 (1 + mu) rhs`: Newton's
+    /// for `mu = 0`, tending to the plain fixed-point step `rhs` as `mu`
+    /// grows (Levenberg-Marquardt's interpolation, for where Newton's steps
+    /// stall). A new `mu` costs one dense factorisation.
+    pub(crate) fn solve(&mut self, mu: f64, rhs: &mut [f64]) {
+        use faer::linalg::solvers::Solve;
+        if self.shifted.as_ref().is_none_or(|(m, _)| *m != mu) && mu != 0.0 {
+            let mut a = self.matrix.clone();
+            match &self.stiffness {
+                // (1 + mu) K - M_FF.
+                Some((st, _)) => a += faer::Scale(mu) * &st.k,
+                None => {
+                    for k in 0..self.n {
+                        a[(k, k)] += mu;
+                    }
+                }
+            }
+            self.shifted = Some((mu, a.partial_piv_lu()));
+        }
+        let lu = match &self.shifted {
+            Some((m, lu)) if mu != 0.0 && *m == mu => lu,
+            _ => &self.lu,
+        };
+        match &self.stiffness {
+            None => {
+                lu.solve_in_place(faer::MatMut::from_column_major_slice_mut(rhs, self.n, 1));
+                rhs.iter_mut().for_each(|v| *v *= 1.0 + mu);
+            }
+            Some((st, m_fx)) => {
+                // b = (1 + mu) K G_F + M_FX G_X; d_X = G_X stays in rhs.
+                let b = &mut self.scratch;
+                let nf = b.len();
+                b.iter_mut().for_each(|v| *v = 0.0);
+                for (c, &fc) in st.free.iter().enumerate() {
+                    let g = (1.0 + mu) * rhs[fc];
+                    for (slot, k) in b.iter_mut().zip(st.k.col(c).iter()) {
+                        *slot += k * g;
+                    }
+                }
+                for (c, &xc) in st.held.iter().enumerate() {
+                    let g = rhs[xc];
+                    for (slot, m) in b.iter_mut().zip(m_fx.col(c).iter()) {
+                        *slot += m * g;
+                    }
+                }
+                lu.solve_in_place(faer::MatMut::from_column_major_slice_mut(b, nf, 1));
+                for (r, &fr) in st.free.iter().enumerate() {
+                    rhs[fr] = b[r];
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 6-node compliance whose nodes 0 and 5 are held (zero row and
+    /// column), with unequal nodal areas (so `C` is not symmetric), and a
+    /// dense film sensitivity with a contact diagonal.
+    fn coupling_problem() -> (ComplianceMatrix, Vec<f64>, Vec<f64>) {
+        let n = 6;
+        let area = vec![1.0, 1.5, 0.7, 1.2, 0.9, 1.1];
+        let mut g = vec![0.0; n * n];
+        for i in 1..5 {
+            for j in 1..5 {
+                // A smooth, positive definite kernel (m/N).
+                g[i * n + j] = 1e-9 * (-((i as f64 - j as f64).powi(2)) / 3.0).exp() + if i == j { 2e-10 } else { 0.0 };
+            }
+        }
+        let c: Vec<f64> = (0..n * n).map(|k| g[k] * area[k % n]).collect();
+        let z = (0..n).map(|i| i as f64 * 0.01).collect();
+        let compliance = ComplianceMatrix::from_pressure_based(z, vec![0.0; n], area, c).unwrap();
+        // dp/dh, column-major, Pa/m: negative on the diagonal, of either sign off it.
+        let sensitivity: Vec<f64> = (0..n * n)
+            .map(|k| {
+                let (r, c) = (k % n, k / n);
+                if r == c {
+                    -3e9 - 1e8 * r as f64
+                } else {
+                    4e8 * ((r * 7 + c * 3) % 5) as f64 - 8e8
+                }
+            })
+            .collect();
+        let slope = vec![-1e9, 0.0, -5e8, 0.0, -2e9, 0.0];
+        (compliance, sensitivity, slope)
+    }
+
+    /// The stiffness form of the Newton coupling's step (K = C_FF^-1, held
+    /// nodes apart) is the compliance form's step `(J + mu I)^-1 (1 + mu) G`
+    /// with `J = I - C (S + D)`, formed and solved directly, to rounding:
+    /// with and without the Levenberg shift, and with a residual on the held
+    /// nodes (which the coupling never has, but the algebra must carry).
+    #[test]
+    fn stiffness_form_gives_the_compliance_form_step() {
+        let (c, s, d) = coupling_problem();
+        let k = std::sync::Arc::new(Stiffness::of(&c).expect("C is invertible on its free nodes"));
+        assert_eq!(k.held, vec![0, 5]);
+        let mut compliance_form = NewtonJacobian::new(&c, None, &s, &d);
+        let mut stiffness_form = NewtonJacobian::new(&c, Some(&k), &s, &d);
+        let g = [0.3e-6, -1.0e-6, 0.5e-6, 2.0e-6, -0.7e-6, 0.1e-6];
+        for mu in [0.0, 0.25, 4.0, 0.0] {
+            let (mut a, mut b) = (g, g);
+            compliance_form.solve(mu, &mut a);
+            stiffness_form.solve(mu, &mut b);
+            for (x, y) in a.iter().zip(&b) {
+                assert!((x - y).abs() <= 1e-12 * 1e-6 + 1e-9 * x.abs(), "mu = {mu}: {a:?} vs {b:?}");
+            }
+            // The held nodes keep their residual as the step.
+            assert_eq!(b[0], g[0]);
+            assert_eq!(b[5], g[5]);
+        }
+    }
+
+    /// A compliance singular on its free nodes (rank one), or with a zero
+    /// row whose column is not zero, has no stiffness form.
+    #[test]
+    fn singular_compliance_keeps_the_compliance_form() {
+        let n = 4;
+        let v = [1.0, 2.0, 0.5, 1.5];
+        let rank_one: Vec<f64> = (0..n * n).map(|k| 1e-9 * v[k / n] * v[k % n]).collect();
+        let z: Vec<f64> = (0..n).map(|i| i as f64).collect();
+        let c = ComplianceMatrix::from_pressure_based(z.clone(), vec![0.0; n], vec![1.0; n], rank_one).unwrap();
+        assert!(Stiffness::of(&c).is_none());
+        let mut one_sided: Vec<f64> = (0..n * n).map(|k| if k / n == k % n { 1e-9 } else { 0.0 }).collect();
+        one_sided[0] = 0.0;
+        one_sided[n] = 1e-10; // row 1, column 0: node 0's column is not zero.
+        let c = ComplianceMatrix::from_pressure_based(z, vec![0.0; n], vec![1.0; n], one_sided).unwrap();
+        assert!(Stiffness::of(&c).is_none());
+    }
+}

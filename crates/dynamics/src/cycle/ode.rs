@@ -1,0 +1,776 @@
+//! The right-hand side of the piston's equations of motion with the films
+//! of both skirt sides ([`SkirtOde`]), the integrator's accepted points and
+//! its step controls (`dh/h`, the transient film's oil count).
+
+use pfric_contact::{GreenwoodTripp, WavyContact};
+use pfric_reynolds::waviness::WaveProfile;
+use pfric_reynolds::{FilmProblem, FilmSolver, FilmSummary, NodeField, SolverOptions, Start, Storage};
+
+use super::side::{film_model, BalanceSums, FilmStart, SideEval, SideState};
+use super::{Coupling, CycleCounters, Engine, EngineCase, FilmStorage, SideRow, Viscosity};
+use crate::bdf::OdeSystem;
+use crate::compliance::ComplianceMatrix;
+use crate::coupling::{
+    NewtonJacobian, Stiffness, JACOBIAN_STEP_RATIO, NEWTON_GAP_FLOOR, NEWTON_MAX_LEVENBERG, NEWTON_MIN_DAMPING,
+    NEWTON_MIN_LEVENBERG, NEWTON_SLOW, NEWTON_STALL_FACTOR,
+};
+use crate::piston::PistonLoads;
+use crate::skirt::SideMesh;
+use crate::DynamicsError;
+
+/// The integrator's last accepted point and what the system gave there.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Accepted {
+    pub(crate) t: f64,
+    /// The mechanical states (the works do not enter the right-hand side).
+    pub(crate) y: [f64; 4],
+    pub(crate) dydt: [f64; NSTATE],
+    pub(crate) last: [SideEval; 2],
+    pub(crate) residual: f64,
+}
+
+/// The ODE of the piston with its two films.
+pub(crate) struct SkirtOde<'a> {
+    pub(crate) case: &'a EngineCase,
+    /// The Greenwood-Tripp asperity law (None: no contact model).
+    pub(crate) asperities: Option<&'a GreenwoodTripp>,
+    pub(crate) sides: [SideState; 2],
+    pub(crate) counters: CycleCounters,
+    pub(crate) last: [SideEval; 2],
+    pub(crate) last_residual: f64,
+    pub(crate) temps: Vec<f64>,
+    /// Largest `dh/h` per integrator step (Eq. 5.31).
+    pub(crate) max_dh_over_h: f64,
+    /// The last accepted step (None before the first evaluation).
+    pub(crate) accepted: Option<Accepted>,
+    /// Time of the accepted point before it.
+    pub(crate) before: Option<f64>,
+    /// Whether the evaluation is an output row inside the last step.
+    pub(crate) row: bool,
+    /// Time of the latest evaluation, s.
+    pub(crate) last_t: f64,
+    /// Length of a cycle, s.
+    pub(crate) t_cycle: f64,
+}
+
+/// Largest [`SkirtOde::oil_miss`] of an accepted step: the oil count of a
+/// cycle then closes to about this share of the oil through the film.
+pub(crate) const OIL_MISS_TOLERANCE: f64 = 1e-3;
+/// Smallest oil scale of [`SkirtOde::oil_miss`] as a share of the oil the
+/// film's gap can hold (where the sliding nearly stops and little oil goes
+/// through).
+pub(crate) const OIL_MISS_FLOOR: f64 = 1e-2;
+
+/// A step shorter than this share of the cycle is the accepted point itself
+/// (the integrator's start and a cycle's first output row evaluate there).
+pub(crate) const SAME_POINT: f64 = 1e-12;
+
+pub(crate) const NSTATE: usize = 8;
+
+/// Film pressure at the skirt's edges, gauge, Pa: the crankcase's, the zero
+/// the film's gauge pressures are measured from.
+const BOUNDARY_PRESSURE: f64 = 0.0;
+
+impl<'a> SkirtOde<'a> {
+    pub(crate) fn new(engine: &'a Engine, max_dh_over_h: f64) -> Result<Self, DynamicsError> {
+        let case = engine.case();
+        case.inertia.validate()?;
+        let compliant = engine.compliance().iter().any(Option::is_some);
+        if case.elastic_squeeze && compliant && case.film.storage != FilmStorage::Transient {
+            return Err(DynamicsError::invalid(
+                "compliance.elastic_squeeze",
+                "true with film.storage = \"quasi-steady\": the elastic deformation's rate is measured over the \
+                 transient film's steps; set film.storage = \"transient\" (with compliance.coupling = \"newton\"), \
+                 or compliance.elastic_squeeze = false",
+            ));
+        }
+        if case.elastic_squeeze && compliant && matches!(case.coupling, Coupling::FixedPoint { .. }) {
+            return Err(DynamicsError::invalid(
+                "compliance.elastic_squeeze",
+                "true with compliance.coupling = \"fixed-point\": the relaxed iteration on dh = C p diverges once \
+                 the film resists the deformation's rate (its gain is the squeeze time constant over the step); \
+                 use compliance.coupling = \"newton\", or compliance.elastic_squeeze = false for the legacy, \
+                 quasi-static deformation",
+            ));
+        }
+        let wavy = match (engine.asperities(), case.texture.waviness) {
+            (Some(c), Some((profile, amplitude, wavelength))) if amplitude > 0.0 => {
+                let shape = match profile {
+                    WaveProfile::Sawtooth => pfric_contact::WaveShape::Sawtooth,
+                    WaveProfile::Sinusoid => pfric_contact::WaveShape::Sinusoid,
+                };
+                let w = pfric_contact::Waviness::new(shape, amplitude, wavelength)
+                    .map_err(|e| DynamicsError::invalid("skirt.waviness", e.to_string()))?;
+                Some(WavyContact::rough(w, c.clone()).map_err(|e| DynamicsError::invalid("contact", e.to_string()))?)
+            }
+            _ => None,
+        };
+        let make = |mesh: &SideMesh, compliance: Option<ComplianceMatrix>| -> Result<SideState, DynamicsError> {
+            let f = &case.film;
+            let mesh = mesh.clone();
+            let n = mesh.grid.len();
+            let options =
+                SolverOptions { cavitation: f.cavitation, tolerance: 1e-9, max_iterations: 100, ..Default::default() };
+            let solver =
+                FilmSolver::new(mesh.grid, options).map_err(|e| DynamicsError::invalid("film", e.to_string()))?;
+            let newton = compliance.is_some() && matches!(case.coupling, Coupling::Newton { .. });
+            let stiffness = compliance.as_ref().filter(|_| newton).and_then(Stiffness::of).map(std::sync::Arc::new);
+            Ok(SideState {
+                mesh,
+                solver,
+                model: film_model(&case.texture)?,
+                wavy: wavy.clone(),
+                compliance,
+                gap: vec![0.0; n],
+                rate: vec![0.0; n],
+                elastic: vec![0.0; n],
+                elastic_new: vec![0.0; n],
+                residual_prev: vec![0.0; n],
+                thermal_gap: vec![0.0; n],
+                mu: vec![0.0; n],
+                contact: vec![0.0; n],
+                contact_slope: vec![0.0; n],
+                total: vec![0.0; n],
+                shear: vec![0.0; n],
+                sensitivity: if newton { vec![0.0; n * n] } else { Vec::new() },
+                newton: None,
+                stiffness,
+                newton_step: vec![0.0; n],
+                accepted: FilmStart::new(n),
+                before: FilmStart::new(n),
+                elastic_rate: vec![0.0; n],
+                row_rate: vec![0.0; n],
+                elastic_time: f64::NAN,
+                reference_gap: vec![0.0; n],
+                film: FilmSummary::default(),
+                balance: BalanceSums::default(),
+            })
+        };
+        let [thrust, anti] = engine.meshes();
+        let [c_thrust, c_anti] = engine.compliance();
+        let sides = [make(thrust, c_thrust.clone())?, make(anti, c_anti.clone())?];
+        let n = sides[0].mesh.grid.len();
+        Ok(Self {
+            case,
+            asperities: engine.asperities(),
+            sides,
+            counters: CycleCounters::default(),
+            last: [SideEval::default(); 2],
+            last_residual: 0.0,
+            temps: vec![0.0; n],
+            max_dh_over_h,
+            accepted: None,
+            before: None,
+            row: false,
+            last_t: 0.0,
+            t_cycle: 4.0 * std::f64::consts::PI / case.omega,
+        })
+    }
+
+    /// Takes `(t, y)` as the integrator's accepted point: the film's oil
+    /// content and the elastic deformation there become the start of the
+    /// next step, and the step enters the balances. Before the first step
+    /// the film is the steady one at `y` (quasi-steady squeeze).
+    pub(crate) fn accept(&mut self, t: f64, y: &[f64]) -> Result<(), DynamicsError> {
+        let mut dydt = [0.0; NSTATE];
+        let dt = self.accepted.map(|a| t - a.t);
+        if dt.is_some_and(|dt| dt <= SAME_POINT * self.t_cycle) {
+            return Ok(());
+        }
+        self.evaluate(t, y, &mut dydt)?;
+        for side in &mut self.sides {
+            std::mem::swap(&mut side.before, &mut side.accepted);
+            side.solver.oil_state(&mut side.accepted.fraction, &mut side.accepted.volume);
+            side.accepted.elastic.copy_from_slice(&side.elastic);
+            match dt {
+                Some(dt) => {
+                    side.balance.add(&side.film, dt);
+                    for k in 0..side.elastic.len() {
+                        side.elastic_rate[k] = (side.accepted.elastic[k] - side.before.elastic[k]) / dt;
+                    }
+                }
+                None => {
+                    side.balance.oil_now = side.film.oil_volume;
+                    side.balance.gap_volume = side.film.gap_volume;
+                }
+            }
+        }
+        self.before = self.accepted.map(|a| a.t);
+        self.accepted =
+            Some(Accepted { t, y: [y[0], y[1], y[2], y[3]], dydt, last: self.last, residual: self.last_residual });
+        Ok(())
+    }
+
+    /// Evaluates an output row at `t` inside the last accepted step: the
+    /// film steps from the accepted point before it, with the step's own
+    /// elastic rate (known once the step is accepted, so the row's coupling
+    /// does not carry the `1/dt` stiffness of a step a fraction as long).
+    pub(crate) fn evaluate_row(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), DynamicsError> {
+        self.row = self.before.is_some() && self.case.film.storage == FilmStorage::Transient;
+        let result = self.evaluate(t, y, dydt);
+        self.row = false;
+        result
+    }
+
+    /// Starts a cycle's balances from the current oil content.
+    pub(crate) fn restart_balances(&mut self) {
+        for side in &mut self.sides {
+            side.balance.restart();
+        }
+    }
+
+    /// Loads and accelerations at `(t, y)`; fills `last` with the side figures.
+    pub(crate) fn evaluate(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), DynamicsError> {
+        let case = self.case;
+        let asperities = self.asperities;
+        self.last_t = t;
+        // The accepted point itself: its evaluation is known (the film's
+        // content would otherwise have a zero step to change over).
+        let row = self.row;
+        let transient = case.film.storage == FilmStorage::Transient;
+        let step = match (self.accepted, self.before) {
+            _ if !transient => None,
+            (Some(_), Some(t0)) if row => Some((t - t0).max(SAME_POINT * self.t_cycle)),
+            (Some(a), _) if t - a.t <= SAME_POINT * self.t_cycle && y[..4] == a.y => {
+                dydt.copy_from_slice(&a.dydt);
+                self.last = a.last;
+                self.last_residual = a.residual;
+                return Ok(());
+            }
+            (Some(a), _) => Some((t - a.t).max(SAME_POINT * self.t_cycle)),
+            (None, _) => None,
+        };
+        let theta = case.omega * t;
+        let ca_deg = (theta.to_degrees()).rem_euclid(720.0);
+        let kin = case.crank.state(theta, case.omega).map_err(|e| DynamicsError::invalid("engine", e.to_string()))?;
+        let gas = case.pressure.gas_force_n(ca_deg).map_err(|e| DynamicsError::invalid("gas", e.to_string()))?;
+        let speed = -kin.velocity_m_s;
+        let e = [y[0], y[1]];
+        let de = [y[2], y[3]];
+        // Viscosity at the skirt mid-point (and per node).
+        let (mu_mid, per_node) = match &case.viscosity {
+            Viscosity::Constant(mu) => (*mu, None),
+            Viscosity::Oil { oil, temperature, per_node } => {
+                let t_mid = temperature
+                    .mid_point(kin.position_m)
+                    .map_err(|e| DynamicsError::invalid("liner", e.to_string()))?;
+                let mu = oil.dynamic_viscosity(t_mid).map_err(|e| DynamicsError::invalid("oil", e.to_string()))?;
+                (mu, Some((oil, temperature, *per_node, t_mid)))
+            }
+        };
+        let mut evals = [SideEval::default(); 2];
+        for (si, side) in self.sides.iter_mut().enumerate() {
+            let mesh = &side.mesh;
+            let extra = match &case.thermal {
+                Some(th) => {
+                    let nx = mesh.grid.nx;
+                    th.liner
+                        .at_nodes(kin.position_m, &mesh.z, &mut self.temps[..nx])
+                        .map_err(|e| DynamicsError::invalid("thermal", e.to_string()))?;
+                    for (k, g) in side.thermal_gap.iter_mut().enumerate() {
+                        let i = k % nx;
+                        *g = th.gap_change(mesh.radius, mesh.z[i], mesh.length, self.temps[i]);
+                    }
+                    Some(side.thermal_gap.as_slice())
+                }
+                None => None,
+            };
+            mesh.gap_and_rate(e, de, extra, &mut side.gap, &mut side.rate);
+            // Viscosity per node.
+            match per_node {
+                None => side.mu.iter_mut().for_each(|m| *m = mu_mid),
+                Some((oil, temperature, by_node, t_mid)) => {
+                    let nx = mesh.grid.nx;
+                    if by_node {
+                        temperature
+                            .at_nodes(kin.position_m, &mesh.z, &mut self.temps[..nx])
+                            .map_err(|e| DynamicsError::invalid("liner", e.to_string()))?;
+                    }
+                    for k in 0..side.mu.len() {
+                        let temp = if by_node { self.temps[k % nx] } else { t_mid };
+                        let h = (side.gap[k] + side.elastic[k]).max(1e-9);
+                        let rate = (speed / h).abs();
+                        side.mu[k] = if oil.is_shear_thinning() {
+                            oil.dynamic_viscosity_at_shear(temp, rate)
+                        } else {
+                            oil.dynamic_viscosity(temp)
+                        }
+                        .map_err(|e| DynamicsError::invalid("oil", e.to_string()))?;
+                    }
+                }
+            }
+            let iterations = match (&side.compliance, case.coupling) {
+                (Some(_), Coupling::FixedPoint { max_iterations, .. } | Coupling::Newton { max_iterations, .. }) => {
+                    max_iterations
+                }
+                _ => 1,
+            };
+            let coupled = side.compliance.is_some() && !matches!(case.coupling, Coupling::Rigid);
+            let elastic_squeeze = coupled && case.elastic_squeeze;
+            let mut converged = !coupled;
+            let mut change = 0.0;
+            let mut previous_change = f64::INFINITY;
+            let mut damping = 1.0;
+            let mut levenberg = 0.0;
+            let mut omega = match case.coupling {
+                Coupling::FixedPoint { relaxation, .. } => relaxation,
+                _ => 1.0,
+            };
+            let from = if row { &side.before } else { &side.accepted };
+            for k in 0..side.gap.len() {
+                side.reference_gap[k] = side.gap[k] + from.elastic[k];
+                side.row_rate[k] = side.rate[k] + if elastic_squeeze { side.elastic_rate[k] } else { 0.0 };
+            }
+            // The coupling starts from the last deformation at this time (the
+            // integrator's Newton iterates and Jacobian columns share a
+            // time), else from where the step starts, moved on at the last
+            // step's elastic rate: with the elastic squeeze the deformation
+            // moves at a finite, continuous rate.
+            if coupled && step.is_some() && (t - side.elastic_time).abs() > SAME_POINT * self.t_cycle {
+                let dt = step.unwrap_or(0.0);
+                let rate = if elastic_squeeze { dt } else { 0.0 };
+                for k in 0..side.gap.len() {
+                    side.elastic[k] = from.elastic[k] + rate * side.elastic_rate[k];
+                }
+            }
+            side.elastic_time = t;
+            // The film's oil is carried from the last accepted step (a
+            // transient JFO step, so a closing, ruptured film fills instead
+            // of expelling oil it does not hold); the squeeze rate is the
+            // rigid motion's plus the elastic deformation's over the step
+            // (for an output row inside an accepted step, that step's).
+            // Before the first step: the steady film at the start.
+            let storage = match step {
+                Some(dt) => Storage::Transient {
+                    dt,
+                    rate: NodeField::PerNode(if row { &side.row_rate } else { &side.rate }),
+                    previous_fraction: &from.fraction,
+                    previous_volume: &from.volume,
+                    reference_gap: (elastic_squeeze && !row).then_some(side.reference_gap.as_slice()),
+                },
+                None => Storage::Squeeze(NodeField::PerNode(&side.rate)),
+            };
+            // A node deeper in the liner than the contact law reaches, in the
+            // latest iterate: an error if that iterate is the answer.
+            let mut too_deep: Option<(DynamicsError, f64)> = None;
+            for iteration in 0..iterations {
+                // Gap with the current deformation.
+                for k in 0..side.gap.len() {
+                    side.total[k] = side.gap[k] + side.elastic[k];
+                }
+                let problem = FilmProblem {
+                    gap: &side.total,
+                    viscosity: NodeField::PerNode(&side.mu),
+                    speed,
+                    storage,
+                    boundary_pressure: BOUNDARY_PRESSURE,
+                    cavitation_pressure: case.film.cavitation_pressure,
+                    supply: case.film.oil_film,
+                    model: side.model.as_ref(),
+                };
+                let summary = side.solver.solve(&problem, Start::Warm).map_err(|source| DynamicsError::Film {
+                    side: mesh.side.name(),
+                    ca_deg,
+                    source,
+                })?;
+                self.counters.reynolds_solves += 1;
+                self.counters.factorizations += summary.stats.numeric_factorizations;
+                self.counters.coarse_factorizations += summary.stats.coarse_factorizations;
+                self.counters.film_newton_iterations += summary.stats.newton_iterations;
+                side.film = summary;
+                let ev = &mut evals[si];
+                ev.wetted_area = summary.wetted_area;
+                ev.mu_mid = mu_mid;
+                // Contact pressure from the gap to the crests' mean line, and
+                // its slope (for the Newton coupling).
+                ev.peak_contact = 0.0;
+                too_deep = None;
+                for k in 0..side.gap.len() {
+                    let h = side.total[k];
+                    let (pc, dpc) = match (&side.wavy, asperities) {
+                        (Some(w), _) => {
+                            let contact_error = |source| DynamicsError::Contact {
+                                side: mesh.side.name(),
+                                ca_deg,
+                                depth_mm: mesh.z[k % mesh.grid.nx] * 1e3,
+                                angle_deg: mesh.theta[k / mesh.grid.nx].to_degrees(),
+                                gap_um: h * 1e6,
+                                source,
+                            };
+                            let (s, beyond) = w.evaluate_continued(h).map_err(contact_error)?;
+                            // The deepest node's, raised if this iterate is the answer.
+                            if let Some(e) = beyond {
+                                if too_deep.as_ref().is_none_or(|(_, deepest)| h < *deepest) {
+                                    too_deep = Some((contact_error(e), h));
+                                }
+                            }
+                            (s.pressure, s.dpressure_dgap)
+                        }
+                        (None, Some(c)) => {
+                            let a = c.pressure_and_derivative(h);
+                            (a.pressure, a.dpressure_dgap)
+                        }
+                        (None, None) => (0.0, 0.0),
+                    };
+                    side.contact[k] = pc;
+                    side.contact_slope[k] = dpc;
+                    ev.peak_contact = ev.peak_contact.max(pc);
+                }
+                let Some(c) = &side.compliance else { break };
+                if case.coupling == Coupling::Rigid {
+                    break;
+                }
+                let p = side.solver.pressure();
+                for k in 0..side.gap.len() {
+                    side.shear[k] = p[k] - BOUNDARY_PRESSURE + side.contact[k];
+                }
+                c.apply(&side.shear, &mut side.elastic_new)
+                    .map_err(|e| DynamicsError::invalid("compliance", e.to_string()))?;
+                // Residual of the coupling, G = C p_total(h) - dh.
+                change = 0.0;
+                for k in 0..side.gap.len() {
+                    let r = side.elastic_new[k] - side.elastic[k];
+                    change = f64::max(change, r.abs());
+                    side.elastic_new[k] = r;
+                }
+                self.counters.coupling_iterations += 1;
+                match case.coupling {
+                    Coupling::Rigid => unreachable!("handled above"),
+                    Coupling::FixedPoint { relaxation, tolerance, .. } => {
+                        if change <= tolerance {
+                            converged = true;
+                            break;
+                        }
+                        // Aitken's dynamic relaxation (Irons and Tuck 1969):
+                        // the relaxation factor follows the secant of the last
+                        // two residuals, which keeps the iteration stable where
+                        // the contact stiffness makes a fixed factor diverge.
+                        let (mut num, mut den) = (0.0, 0.0);
+                        for k in 0..side.gap.len() {
+                            let dr = side.elastic_new[k] - side.residual_prev[k];
+                            num += side.residual_prev[k] * dr;
+                            den += dr * dr;
+                        }
+                        if iteration > 0 && den > 0.0 {
+                            omega = (-omega * num / den).clamp(0.01 * relaxation, 1.0);
+                        }
+                        for k in 0..side.gap.len() {
+                            let r = side.elastic_new[k];
+                            side.elastic[k] += omega * r;
+                            side.residual_prev[k] = r;
+                        }
+                    }
+                    Coupling::Newton { tolerance, .. } => {
+                        if change <= tolerance {
+                            converged = true;
+                            break;
+                        }
+                        // Backtracking on the residual (Armijo on its max
+                        // norm): where a node of the film switches between
+                        // full and ruptured, dp/dh jumps and full Newton
+                        // steps can cycle between a few gaps; a step that
+                        // does not lower the residual is halved, from the
+                        // last iterate that did.
+                        let decreased = change <= (1.0 - 1e-4 * damping) * previous_change;
+                        if !decreased && damping > NEWTON_MIN_DAMPING {
+                            damping *= 0.5;
+                            for k in 0..side.gap.len() {
+                                side.elastic[k] = side.residual_prev[k] + damping * side.newton_step[k];
+                            }
+                            continue;
+                        }
+                        if decreased && damping == 1.0 {
+                            levenberg = if levenberg > 4.0 * NEWTON_MIN_LEVENBERG { 0.25 * levenberg } else { 0.0 };
+                        }
+                        if !decreased && change <= NEWTON_STALL_FACTOR * tolerance {
+                            // Even a 1/64 step does not lower the residual:
+                            // the film's discrete solution jumps here (a node
+                            // or two switching between full and ruptured
+                            // shifts the pressure by a finite amount, seen
+                            // as a plateau of the residual just above the
+                            // tolerance). No deformation meets the tolerance;
+                            // this iterate is as close as the film allows.
+                            self.counters.coupling_stalls += 1;
+                            converged = true;
+                            break;
+                        }
+                        if !decreased {
+                            // Newton's direction leads nowhere from here:
+                            // lean towards the fixed-point direction.
+                            levenberg = (4.0 * levenberg).clamp(NEWTON_MIN_LEVENBERG, NEWTON_MAX_LEVENBERG);
+                            self.counters.coupling_levenberg += 1;
+                        }
+                        // The Jacobian is kept across iterations and
+                        // evaluations (a chord method) and rebuilt here, at
+                        // the current gap, when it has none yet, when the
+                        // residual falls by less than NEWTON_SLOW per step,
+                        // or when a step had to be shortened.
+                        let slow = change > NEWTON_SLOW * previous_change || damping < 1.0;
+                        // Only an oil film's elastic squeeze depends on the
+                        // step (a dry film's Jacobian is the contact's).
+                        let squeezing = elastic_squeeze && side.film.oil_volume > 1e-3 * side.film.gap_volume;
+                        let other_step = squeezing
+                            && side.newton.as_ref().is_some_and(|j| match (j.step, step) {
+                                (Some(a), Some(b)) => !JACOBIAN_STEP_RATIO.contains(&(b / a)),
+                                (a, b) => a.is_some() != b.is_some(),
+                            });
+                        if side.newton.is_none() || slow || other_step {
+                            side.solver
+                                .pressure_gap_jacobian(&problem, &mut side.sensitivity)
+                                .map_err(|source| DynamicsError::Film { side: mesh.side.name(), ca_deg, source })?;
+                            self.counters.factorizations += 1;
+                            self.counters.coupling_jacobians += 1;
+                            let mut jacobian =
+                                NewtonJacobian::new(c, side.stiffness.as_ref(), &side.sensitivity, &side.contact_slope);
+                            jacobian.step = step;
+                            side.newton = Some(jacobian);
+                        }
+                        let jac = side.newton.as_mut().expect("built above");
+                        // Step: J d = G, with J = I - C (dp/dh + dp_c/dh).
+                        jac.solve(levenberg, &mut side.elastic_new);
+                        // A step may not close any node's gap by more than
+                        // half of what it is (Eq. 5.31's dh/h applied to the
+                        // coupling iterate: the film is linearised in h, and
+                        // a gap driven through zero leaves the film model).
+                        let mut t: f64 = 1.0;
+                        for k in 0..side.gap.len() {
+                            let h = side.total[k].max(NEWTON_GAP_FLOOR);
+                            let d = side.elastic_new[k];
+                            if d < 0.0 && -d > 0.5 * h {
+                                t = t.min(0.5 * h / -d);
+                            }
+                        }
+                        for k in 0..side.gap.len() {
+                            side.residual_prev[k] = side.elastic[k];
+                            side.newton_step[k] = t * side.elastic_new[k];
+                            side.elastic[k] += side.newton_step[k];
+                        }
+                        damping = 1.0;
+                        previous_change = change;
+                    }
+                }
+            }
+            if !converged {
+                let (coupling, advice) = match case.coupling {
+                    Coupling::FixedPoint { .. } => (
+                        "fixed-point",
+                        "the fixed-point iteration diverges once the skirt presses on the liner: use \
+                         compliance.coupling = \"newton\" (or a smaller compliance.relaxation)",
+                    ),
+                    _ => (
+                        "Newton",
+                        "on a coarse film grid a few nodes can flip between full and ruptured film with \
+                         every iterate; try a finer film grid (film.axial_nodes, film.circumferential_nodes) \
+                         or a larger compliance.tolerance_um",
+                    ),
+                };
+                return Err(DynamicsError::Coupling {
+                    side: mesh.side.name(),
+                    ca_deg,
+                    iterations,
+                    residual: change,
+                    coupling,
+                    advice,
+                });
+            }
+            if let Some((e, _)) = too_deep {
+                return Err(e);
+            }
+            // Resultants: film normal force, contact force, shear and friction.
+            let ev = &mut evals[si];
+            let p = side.solver.pressure();
+            for k in 0..side.gap.len() {
+                side.shear[k] = p[k] - BOUNDARY_PRESSURE;
+            }
+            let (fx_h, m_h) = mesh.normal_resultant(&side.shear, case.inertia.pin_depth);
+            let (fx_c, m_c) = mesh.normal_resultant(&side.contact, case.inertia.pin_depth);
+            // Friction from the momentum balance: the film's axial force on
+            // the skirt is minus its force on the liner (massless oil,
+            // ambient edges), and the liner is flat, so its traction is its
+            // whole force; the skirt's wall shear alone would miss the
+            // pressure on the skirt's slope and groove flanks
+            // (pfric_reynolds::film_model). Node by node the two differ by
+            // -d(h (p - p_b))/dz, which adds no force and, at a node's
+            // lateral arm, no moment.
+            let nx = mesh.grid.nx;
+            for k in 0..side.gap.len() {
+                side.shear[k] = -side.solver.shear_stress(k % nx, k / nx).0;
+            }
+            let (ff_h, mf_h) = mesh.axial_resultant(&side.shear, case.inertia.pin_offset);
+            let mu_b = case.contact.as_ref().map_or(0.0, |c| c.boundary_friction);
+            let sign = if speed > 0.0 {
+                1.0
+            } else if speed < 0.0 {
+                -1.0
+            } else {
+                0.0
+            };
+            for k in 0..side.gap.len() {
+                side.shear[k] = sign * mu_b * side.contact[k];
+            }
+            let (ff_c, mf_c) = mesh.axial_resultant(&side.shear, case.inertia.pin_offset);
+            ev.fx_hydro = fx_h;
+            ev.fx_contact = fx_c;
+            ev.m_normal = m_h + m_c;
+            ev.ff_hydro = ff_h;
+            ev.ff_contact = ff_c;
+            ev.m_friction = mf_h + mf_c;
+            ev.min_gap = side.total.iter().fold(f64::INFINITY, |m, h| m.min(*h));
+            ev.peak_film = (side.film.p_max - BOUNDARY_PRESSURE).max(0.0);
+        }
+        let loads = PistonLoads {
+            gas_force: gas,
+            axial_acceleration: kin.acceleration_m_s2,
+            rod_slope: -kin.sin_rod_angle / kin.cos_rod_angle,
+            skirt_force: evals.iter().map(|e| e.fx_hydro + e.fx_contact).sum(),
+            skirt_moment: evals.iter().map(|e| e.m_normal).sum(),
+            friction_force: evals.iter().map(|e| e.ff_hydro + e.ff_contact).sum(),
+            friction_moment: evals.iter().map(|e| e.m_friction).sum(),
+        };
+        let resp = case.inertia.respond(&loads);
+        self.last_residual = case.inertia.balance_residual(&loads, &resp).0;
+        dydt[0] = de[0];
+        dydt[1] = de[1];
+        dydt[2] = resp.acceleration[0];
+        dydt[3] = resp.acceleration[1];
+        // Friction power: the skirt is dragged along +z at F_f while the liner
+        // slides at U: the power lost is F_f U >= 0.
+        dydt[4] = evals[0].ff_hydro * speed;
+        dydt[5] = evals[0].ff_contact * speed;
+        dydt[6] = evals[1].ff_hydro * speed;
+        dydt[7] = evals[1].ff_contact * speed;
+        self.last = evals;
+        Ok(())
+    }
+}
+
+impl SkirtOde<'_> {
+    /// The oil the transient film's step leaves uncounted, relative to the
+    /// oil through the film in the step (the larger of the film's edge
+    /// flows, times `dt`), on the worse side.
+    ///
+    /// The step stores oil at its end's squeeze rate, `(dh_T/dh) dh/dt(t_new)
+    /// dt`, where the mean gap changed by `h_T(t_new) - h_T0`; the two differ
+    /// at second order in `dt` (most where the skirt's lateral velocity
+    /// turns, at slap), and the difference over the film's oil is what the
+    /// step adds to the cycle's oil count's imbalance. The elastic part of
+    /// the squeeze is the step's own secant and misses nothing.
+    pub(crate) fn oil_miss(&self, dt: f64) -> f64 {
+        let mut worst = 0.0f64;
+        for side in &self.sides {
+            let g = side.mesh.grid;
+            let theta = side.solver.film_fraction();
+            let (mut miss, mut capacity) = (0.0, 0.0);
+            for j in 0..g.ny {
+                for i in 0..g.nx {
+                    if g.on_edge(i, j) || g.canonical(i, j) != (i, j) {
+                        continue;
+                    }
+                    let k = g.index(i, j);
+                    let f = side.model.local(side.total[k]);
+                    let stored = f.volume_rate_per_gap * (side.rate[k] * dt + side.total[k] - side.reference_gap[k]);
+                    miss += theta[k] * (stored - (f.volume_height - side.accepted.volume[k]));
+                    capacity += f.volume_height;
+                }
+            }
+            // The floor is a share of what the gap can hold, not of the oil
+            // in it: a dry film's round-off must not set the step.
+            let through = dt * side.film.flows.total_in.max(side.film.flows.total_out);
+            let scale = through.max(OIL_MISS_FLOOR * capacity * g.dx() * g.dy());
+            if scale > 0.0 {
+                worst = worst.max((miss * g.dx() * g.dy()).abs() / scale);
+            }
+        }
+        worst
+    }
+
+    /// Largest relative change of the film thickness over a step from
+    /// `y_old` to `y_new` (the thesis's `dh/h`, Eq. 5.31): the change of the
+    /// rigid gap at each node against the film thickness (the mean oil-filled
+    /// height of the film model; the gap itself for a smooth film) of the
+    /// latest evaluation.
+    pub(crate) fn dh_over_h(&self, y_old: &[f64], y_new: &[f64]) -> f64 {
+        let (dt, db) = (y_new[0] - y_old[0], y_new[1] - y_old[1]);
+        let mut worst = 0.0f64;
+        for side in &self.sides {
+            let m = &side.mesh;
+            for (k, h) in side.total.iter().enumerate() {
+                let w = m.z[k % m.grid.nx] / m.length;
+                let dh = (dt + (db - dt) * w) * m.cos_theta[k];
+                let film = side.model.local(*h).volume_height.max(1e-9);
+                worst = worst.max(dh.abs() / film);
+            }
+        }
+        worst
+    }
+}
+
+impl OdeSystem for SkirtOde<'_> {
+    type Error = DynamicsError;
+
+    /// The `dh/h` step control of Eq. 5.31 against `max_dh_over_h`, and the
+    /// transient film's oil count against [`OIL_MISS_TOLERANCE`].
+    fn step_ratio(&mut self, y_old: &[f64], y_new: &[f64]) -> f64 {
+        let miss = match self.accepted {
+            Some(a) if self.last_t > a.t && self.case.film.storage == FilmStorage::Transient => {
+                self.oil_miss(self.last_t - a.t)
+            }
+            _ => 0.0,
+        };
+        (self.dh_over_h(y_old, y_new) / self.max_dh_over_h).max(miss / OIL_MISS_TOLERANCE)
+    }
+
+    fn dim(&self) -> usize {
+        NSTATE
+    }
+
+    fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), DynamicsError> {
+        self.counters.rhs_evaluations += 1;
+        self.evaluate(t, y, dydt)
+    }
+
+    /// Forward differences in the four mechanical states only: nothing
+    /// depends on the work states, so their columns are zero (saving four
+    /// film-pair evaluations per Jacobian).
+    fn jacobian(&mut self, t: f64, y: &[f64], f_y: &[f64], jac: &mut [f64]) -> Result<bool, DynamicsError> {
+        self.counters.jacobians += 1;
+        jac.iter_mut().for_each(|v| *v = 0.0);
+        let mut yp = [0.0; NSTATE];
+        let mut fp = [0.0; NSTATE];
+        yp.copy_from_slice(y);
+        let scales = [1e-7, 1e-7, 1e-7 * self.case.omega, 1e-7 * self.case.omega];
+        for j in 0..4 {
+            let dy = (1e-7 * y[j].abs()).max(scales[j]);
+            yp[j] = y[j] + dy;
+            self.evaluate(t, &yp, &mut fp)?;
+            self.counters.rhs_evaluations += 1;
+            for i in 0..NSTATE {
+                jac[i + j * NSTATE] = (fp[i] - f_y[i]) / dy;
+            }
+            yp[j] = y[j];
+        }
+        Ok(true)
+    }
+}
+
+pub(crate) fn side_rows(ode: &SkirtOde<'_>, y: &[f64], speed: f64) -> [SideRow; 2] {
+    let mut rows = [SideRow::default(); 2];
+    for (si, row) in rows.iter_mut().enumerate() {
+        let ev = ode.last[si];
+        *row = SideRow {
+            min_gap: ev.min_gap,
+            wetted_area: ev.wetted_area,
+            hydro_force: ev.fx_hydro,
+            contact_force: ev.fx_contact,
+            hydro_friction: ev.ff_hydro,
+            contact_friction: ev.ff_contact,
+            friction_power: (ev.ff_hydro + ev.ff_contact) * speed,
+            viscosity: ev.mu_mid,
+            work_hydro: y[4 + 2 * si],
+            work_contact: y[5 + 2 * si],
+            peak_contact_pressure: ev.peak_contact,
+            peak_film_pressure: ev.peak_film,
+        };
+    }
+    rows
+}

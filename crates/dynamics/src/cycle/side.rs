@@ -1,0 +1,182 @@
+//! The state one skirt side carries through a run: its mesh, film solver
+//! and model, compliance, the work vectors of an evaluation, the film at the
+//! integrator's accepted points and the running balances.
+
+use pfric_contact::WavyContact;
+use pfric_reynolds::film_model::Tabulated;
+use pfric_reynolds::flow_factors::PatirCheng;
+use pfric_reynolds::waviness::Waviness;
+use pfric_reynolds::{FilmModel, FilmSolver, FilmSummary, Smooth};
+
+use super::{FilmBalance, Texture};
+use crate::compliance::ComplianceMatrix;
+use crate::coupling::{NewtonJacobian, Stiffness};
+use crate::skirt::SideMesh;
+use crate::DynamicsError;
+
+/// State of one skirt side during the run.
+pub(crate) struct SideState {
+    pub(crate) mesh: SideMesh,
+    pub(crate) solver: FilmSolver,
+    pub(crate) model: Box<dyn FilmModel>,
+    pub(crate) wavy: Option<WavyContact>,
+    pub(crate) compliance: Option<ComplianceMatrix>,
+    pub(crate) gap: Vec<f64>,
+    pub(crate) rate: Vec<f64>,
+    pub(crate) elastic: Vec<f64>,
+    pub(crate) elastic_new: Vec<f64>,
+    pub(crate) residual_prev: Vec<f64>,
+    pub(crate) thermal_gap: Vec<f64>,
+    pub(crate) mu: Vec<f64>,
+    pub(crate) contact: Vec<f64>,
+    /// d(contact pressure)/d(gap) per node, Pa/m.
+    pub(crate) contact_slope: Vec<f64>,
+    pub(crate) total: Vec<f64>,
+    pub(crate) shear: Vec<f64>,
+    /// dp/dh of the film (n x n, column-major), for the Newton coupling.
+    pub(crate) sensitivity: Vec<f64>,
+    /// The Newton coupling's factorised Jacobian, kept across evaluations.
+    pub(crate) newton: Option<NewtonJacobian>,
+    /// `K = C^-1` for the Newton coupling's stiffness form (None: singular
+    /// `C`, or no Newton coupling).
+    pub(crate) stiffness: Option<std::sync::Arc<Stiffness>>,
+    /// The Newton coupling's last step (from `residual_prev`), m.
+    pub(crate) newton_step: Vec<f64>,
+    /// Film fraction, mean gap and elastic deformation at the integrator's
+    /// last accepted step: where the transient film's oil content and the
+    /// elastic squeeze rate start from.
+    pub(crate) accepted: FilmStart,
+    /// The same at the accepted point before it (where the output rows
+    /// inside the last step start from).
+    pub(crate) before: FilmStart,
+    /// The elastic deformation's rate over the last accepted step, m/s.
+    pub(crate) elastic_rate: Vec<f64>,
+    /// An output row's gap rate: the rigid motion's and the last step's
+    /// elastic rate, m/s.
+    pub(crate) row_rate: Vec<f64>,
+    /// Time of the evaluation `elastic` belongs to, s.
+    pub(crate) elastic_time: f64,
+    /// The gap the elastic squeeze rate is measured from: the rigid gap now
+    /// plus the accepted deformation, m.
+    pub(crate) reference_gap: Vec<f64>,
+    /// The film's figures of the last evaluation.
+    pub(crate) film: FilmSummary,
+    /// The balances of the cycle so far.
+    pub(crate) balance: BalanceSums,
+}
+
+/// The film at an accepted point of the integrator, where a transient film
+/// step starts from: film fraction, mean gap and elastic deformation.
+pub(crate) struct FilmStart {
+    pub(crate) fraction: Vec<f64>,
+    pub(crate) volume: Vec<f64>,
+    pub(crate) elastic: Vec<f64>,
+}
+
+impl FilmStart {
+    pub(crate) fn new(n: usize) -> Self {
+        Self { fraction: vec![1.0; n], volume: vec![0.0; n], elastic: vec![0.0; n] }
+    }
+}
+
+/// Running sums of one side's balances over a cycle, from the film at each
+/// accepted integrator step times the step (the transient film's own time
+/// discretisation, so the oil count closes with it).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct BalanceSums {
+    pub(crate) oil_in: f64,
+    pub(crate) oil_out: f64,
+    pub(crate) oil_at_start: f64,
+    pub(crate) oil_now: f64,
+    pub(crate) gap_volume: f64,
+    pub(crate) friction_work: f64,
+    pub(crate) squeeze_work: f64,
+    pub(crate) dissipation: f64,
+}
+
+impl BalanceSums {
+    pub(crate) fn restart(&mut self) {
+        *self =
+            Self { oil_at_start: self.oil_now, oil_now: self.oil_now, gap_volume: self.gap_volume, ..Self::default() };
+    }
+
+    pub(crate) fn add(&mut self, film: &FilmSummary, dt: f64) {
+        self.oil_in += film.flows.total_in * dt;
+        self.oil_out += film.flows.total_out * dt;
+        self.friction_work += film.friction_power * dt;
+        self.squeeze_work += film.squeeze_power * dt;
+        self.dissipation += film.dissipation * dt;
+        self.oil_now = film.oil_volume;
+        self.gap_volume = self.gap_volume.max(film.gap_volume);
+    }
+
+    pub(crate) fn balance(&self) -> FilmBalance {
+        let stored = self.oil_now - self.oil_at_start;
+        // Against the oil through the film, or (for a dry or nearly dry
+        // film, whose flows are round-off) a thousandth of what its gap holds.
+        let through = self.oil_in.max(self.oil_out).max(1e-3 * self.gap_volume);
+        let input = self.friction_work + self.squeeze_work;
+        FilmBalance {
+            oil_in: self.oil_in,
+            oil_out: self.oil_out,
+            oil_stored: stored,
+            mass_balance: if through > 0.0 { (self.oil_in - self.oil_out - stored) / through } else { 0.0 },
+            friction_work: self.friction_work,
+            squeeze_work: self.squeeze_work,
+            dissipation: self.dissipation,
+            energy_balance: if self.dissipation > 0.0 { (input - self.dissipation) / self.dissipation } else { 0.0 },
+        }
+    }
+}
+
+/// Figures of one evaluation of one side.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct SideEval {
+    pub(crate) fx_hydro: f64,
+    pub(crate) fx_contact: f64,
+    pub(crate) m_normal: f64,
+    pub(crate) ff_hydro: f64,
+    pub(crate) ff_contact: f64,
+    pub(crate) m_friction: f64,
+    pub(crate) min_gap: f64,
+    pub(crate) wetted_area: f64,
+    pub(crate) peak_contact: f64,
+    /// Largest gauge film pressure, Pa.
+    pub(crate) peak_film: f64,
+    pub(crate) mu_mid: f64,
+}
+
+pub(crate) fn film_model(texture: &Texture) -> Result<Box<dyn FilmModel>, DynamicsError> {
+    let rough = if texture.roughness > 0.0 {
+        Some(
+            PatirCheng::new(texture.roughness, texture.gamma, 0.5)
+                .map_err(|e| DynamicsError::invalid("skirt.roughness", e.to_string()))?,
+        )
+    } else {
+        None
+    };
+    let model: Box<dyn FilmModel> = match (texture.waviness, rough) {
+        (None, None) => return Ok(Box::new(Smooth::default())),
+        // Patir-Cheng alone is cheaper than the table's interpolation.
+        (None, Some(r)) => return Ok(Box::new(r)),
+        (Some((p, a, _)), None) => Box::new(
+            Waviness::new(p, a, Smooth::default())
+                .map_err(|e| DynamicsError::invalid("skirt.waviness", e.to_string()))?,
+        ),
+        (Some((p, a, _)), Some(r)) => {
+            Box::new(Waviness::rough(p, a, r).map_err(|e| DynamicsError::invalid("skirt.waviness", e.to_string()))?)
+        }
+    };
+    // Wavy films cost microseconds a call; tabulate them once (within 0.2 %
+    // of the model, crates/reynolds/tests/tabulated.rs), densest where the
+    // crests touch.
+    let centre = texture.waviness.map_or(0.0, |(_, a, _)| a);
+    Ok(Box::new(Tabulated::new(model.as_ref(), centre, TABLE_H_REF, TABLE_H_MAX, TABLE_POINTS)))
+}
+
+/// Finest spacing scale of the film-model table, m.
+pub(crate) const TABLE_H_REF: f64 = 0.02e-6;
+/// Half range of the film-model table around its centre, m.
+pub(crate) const TABLE_H_MAX: f64 = 5e-3;
+/// Points of the film-model table.
+pub(crate) const TABLE_POINTS: usize = 8192;
