@@ -63,16 +63,83 @@ pub(crate) struct NewtonJacobian {
     /// Free-node right-hand side of the stiffness form.
     pub(crate) scratch: Vec<f64>,
     pub(crate) n: usize,
-    /// The transient film's step the film was linearised at (None: the
-    /// quasi-steady start): the elastic squeeze makes `dp/dh` grow like
-    /// `1/dt`, so a Jacobian serves only steps near its own.
-    pub(crate) step: Option<f64>,
 }
 
 /// Steps within this ratio of a Newton coupling Jacobian's own keep it: the
 /// chord iteration contracts while the Jacobian's `1/dt` part is within a
 /// factor of the true one (its error factor is about `1 - dt_J/dt`).
 pub(crate) const JACOBIAN_STEP_RATIO: std::ops::RangeInclusive<f64> = 0.5..=2.0;
+
+/// Where a side's Newton coupling stands with its Jacobian.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) enum JacobianState {
+    /// None built yet.
+    #[default]
+    Missing,
+    /// Built, with the film linearised at this transient step (None: the
+    /// quasi-steady start). The elastic squeeze makes `dp/dh` grow like
+    /// `1/dt`, so a Jacobian serves only steps near its own.
+    Built {
+        /// The film step, s.
+        step: Option<f64>,
+    },
+}
+
+/// The Newton coupling's Jacobian-reuse policy: the Jacobian is kept across
+/// iterations and evaluations (a chord method) and rebuilt, at the current
+/// gap, when there is none yet, when the residual falls by less than
+/// [`NEWTON_SLOW`] in one iteration, when a step had to be shortened, or,
+/// while an oil film's elastic squeeze makes the Jacobian depend on the
+/// step, when the film's step left [`JACOBIAN_STEP_RATIO`] of its own.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct JacobianReuse {
+    state: JacobianState,
+}
+
+impl JacobianReuse {
+    /// Whether to rebuild before the next Newton step: `change` and
+    /// `previous_change` are the last two residuals, `damping` the
+    /// backtracking's last step fraction, `squeezing` whether the elastic
+    /// squeeze acts on an oil film, `step` the film step now.
+    pub(crate) fn must_rebuild(
+        &self,
+        change: f64,
+        previous_change: f64,
+        damping: f64,
+        squeezing: bool,
+        step: Option<f64>,
+    ) -> bool {
+        let JacobianState::Built { step: own } = self.state else { return true };
+        let slow = change > NEWTON_SLOW * previous_change || damping < 1.0;
+        let other_step = squeezing
+            && match (own, step) {
+                (Some(a), Some(b)) => !JACOBIAN_STEP_RATIO.contains(&(b / a)),
+                (a, b) => a.is_some() != b.is_some(),
+            };
+        slow || other_step
+    }
+
+    /// A Jacobian was built with the film at `step`.
+    pub(crate) fn rebuilt(&mut self, step: Option<f64>) {
+        self.state = JacobianState::Built { step };
+    }
+}
+
+/// The Newton coupling's step limiter: the fraction (at most 1) of the step
+/// `d` that closes no node's gap `h` by more than half of what it is
+/// (Eq. 5.31's dh/h applied to the coupling iterate: the film is linearised
+/// in h, and a gap driven through zero leaves the film model). Gaps below
+/// [`NEWTON_GAP_FLOOR`] count as the floor.
+pub(crate) fn closing_limit(h: &[f64], d: &[f64]) -> f64 {
+    let mut t: f64 = 1.0;
+    for (h, &d) in h.iter().zip(d) {
+        let h = h.max(NEWTON_GAP_FLOOR);
+        if d < 0.0 && -d > 0.5 * h {
+            t = t.min(0.5 * h / -d);
+        }
+    }
+    t
+}
 
 /// The stiffness `K = C_FF^-1` of a side's compliance on its free nodes.
 #[derive(Debug)]
@@ -156,7 +223,7 @@ impl NewtonJacobian {
             }
         };
         let nf = j.nrows();
-        Self { lu: j.partial_piv_lu(), matrix: j, shifted: None, stiffness, scratch: vec![0.0; nf], n, step: None }
+        Self { lu: j.partial_piv_lu(), matrix: j, shifted: None, stiffness, scratch: vec![0.0; nf], n }
     }
 
     /// Overwrites `rhs` with the step `(J + mu I)^-1 (1 + mu) rhs`: Newton's

@@ -17,11 +17,34 @@
 //! 4. on each skirt side the gap and its rate follow from `(e, e')`; the
 //!    film (averaged Reynolds, JFO cavitation, starved inlet) gives the
 //!    pressure and shear; Greenwood-Tripp and the wavy-crest contact give the
-//!    contact pressure; the skirt's compliance adds `dh = C p_total`
-//!    (Newton's method on the coupled system, or the legacy relaxed
-//!    fixed-point iteration);
+//!    contact pressure; the skirt's compliance adds `dh = C p_total`;
 //! 5. the resultants load the equations of motion ([`crate::piston`]), which
 //!    give `e''`; the friction powers `F_f U` drive the work states.
+//!
+//! # The deformation coupling
+//!
+//! On a compliant skirt each evaluation solves `dh = C p_total(h0 + dh)` on
+//! each side by Newton's method (thesis Ch. 5's combined system): the
+//! Jacobian `I - C (dp/dh + dp_c/dh)` comes from the converged film's own
+//! linearisation and the contact law's slope, is kept across iterations and
+//! evaluations while the residual falls fast (the reuse policy,
+//! `coupling::JacobianReuse`), and the step is globalised by backtracking, a
+//! Levenberg shift where backtracking stalls, acceptance of a stall within
+//! ten times the tolerance (the film's discrete jumps), and a limiter that
+//! closes no gap by more than half. The relaxed fixed-point iteration with
+//! Aitken's rule ([`Coupling::FixedPoint`]) is the legacy method; it diverges
+//! where the skirt presses on the liner. A run whose coupling fails anyway
+//! can be retried on a finer film grid ([`run_refining`]).
+//!
+//! # Where things are
+//!
+//! - [`crate::case`]: what defines a run and its validated [`Engine`];
+//! - this module: [`run`] (the cycles until periodic) and [`run_refining`];
+//! - `ode`: the right-hand side (`SkirtOde::evaluate`: viscosity, thermal
+//!   gap, film, contact, coupling, resultants) and the step controls;
+//! - `side`: the state each skirt side carries through a run;
+//! - `result`: rows, snapshots, summary, counters and [`CycleError`];
+//! - `crate::coupling`: the Newton coupling's linear algebra and policy.
 //!
 //! # Conservation
 //!
@@ -198,29 +221,16 @@ pub fn run(
         max_steps: 1_000_000,
         ..Default::default()
     };
-    let wrap = |cycle: usize, t: f64, source: BdfError<DynamicsError>| CycleError::Integrator {
-        cycle,
-        ca_deg: (omega * t).to_degrees().rem_euclid(720.0),
-        source,
-        partial_rows: Vec::new(),
-    };
-    // Inside a cycle, an error carries the rows computed so far.
-    macro_rules! keep_rows {
-        ($result:expr, $rows:expr) => {
-            match $result {
-                Ok(v) => v,
-                Err(mut e) => {
-                    if let CycleError::Integrator { partial_rows, .. } | CycleError::Stalled { partial_rows, .. } =
-                        &mut e
-                    {
-                        *partial_rows = std::mem::take(&mut $rows);
-                    }
-                    return Err(e);
-                }
-            }
+    // An integrator failure, with the rows of the failing cycle computed so
+    // far (taken from `rows`), so that nothing computed is lost.
+    let fail =
+        |cycle: usize, t: f64, source: BdfError<DynamicsError>, rows: &mut Vec<CycleRow>| CycleError::Integrator {
+            cycle,
+            ca_deg: (omega * t).to_degrees().rem_euclid(720.0),
+            source,
+            partial_rows: std::mem::take(rows),
         };
-    }
-    let mut bdf = Bdf::new(NSTATE, bdf_options).map_err(|e| wrap(0, 0.0, e.cast()))?;
+    let mut bdf = Bdf::new(NSTATE, bdf_options).map_err(|e| fail(0, 0.0, e.cast(), &mut Vec::new()))?;
     let step_budget = (options.max_steps_per_degree as f64 * step).ceil() as usize;
     let n_out = (720.0 / step).round() as usize;
     let mut y0 = [0.0; NSTATE];
@@ -238,8 +248,8 @@ pub fn run(
     for cycle in 1..=options.max_cycles {
         // Each cycle starts its works and balances at zero.
         y0[4..].iter_mut().for_each(|w| *w = 0.0);
-        bdf.init(t0, &y0).map_err(|e| wrap(cycle, t0, e.cast()))?;
-        ode.accept(t0, &y0).map_err(|e| wrap(cycle, t0, BdfError::Rhs { t: t0, source: e }))?;
+        bdf.init(t0, &y0).map_err(|e| fail(cycle, t0, e.cast(), &mut Vec::new()))?;
+        ode.accept(t0, &y0).map_err(|e| fail(cycle, t0, BdfError::Rhs { t: t0, source: e }, &mut Vec::new()))?;
         ode.restart_balances();
         let t_end = t0 + t_cycle;
         bdf.set_stop_time(Some(t_end));
@@ -262,10 +272,8 @@ pub fn run(
             // then written from the point before it.
             if ode.accepted.is_some_and(|a| bdf.t() > a.t) {
                 let (t_new, y_new) = (bdf.t(), bdf.y().to_vec());
-                keep_rows!(
-                    ode.accept(t_new, &y_new).map_err(|e| wrap(cycle, t_new, BdfError::Rhs { t: t_new, source: e })),
-                    rows
-                );
+                ode.accept(t_new, &y_new)
+                    .map_err(|e| fail(cycle, t_new, BdfError::Rhs { t: t_new, source: e }, &mut rows))?;
             }
             // Output rows up to the current integrator time.
             while k_out <= n_out {
@@ -276,16 +284,10 @@ pub fn run(
                 if (t_out - bdf.t()).abs() <= 1e-12 * t_cycle {
                     y.copy_from_slice(bdf.y());
                 } else {
-                    keep_rows!(bdf.interpolate(t_out, &mut y).map_err(|e| wrap(cycle, t_out, e.cast())), rows);
+                    bdf.interpolate(t_out, &mut y).map_err(|e| fail(cycle, t_out, e.cast(), &mut rows))?;
                 }
-                keep_rows!(
-                    ode.evaluate_row(t_out, &y, &mut dydt).map_err(|e| wrap(
-                        cycle,
-                        t_out,
-                        BdfError::Rhs { t: t_out, source: e }
-                    )),
-                    rows
-                );
+                ode.evaluate_row(t_out, &y, &mut dydt)
+                    .map_err(|e| fail(cycle, t_out, BdfError::Rhs { t: t_out, source: e }, &mut rows))?;
                 let kin = case
                     .crank
                     .state(omega * t_out, omega)
@@ -342,19 +344,16 @@ pub fn run(
             }
             if steps_since_row >= step_budget {
                 let ca_deg = (omega * bdf.t()).to_degrees().rem_euclid(720.0);
-                keep_rows!(
-                    Err(CycleError::Stalled {
-                        cycle,
-                        ca_deg,
-                        steps: steps_since_row,
-                        step_deg: (omega * bdf.step_size()).to_degrees(),
-                        residual: ode.last_residual,
-                        partial_rows: Vec::new(),
-                    }),
-                    rows
-                );
+                return Err(CycleError::Stalled {
+                    cycle,
+                    ca_deg,
+                    steps: steps_since_row,
+                    step_deg: (omega * bdf.step_size()).to_degrees(),
+                    residual: ode.last_residual,
+                    partial_rows: rows,
+                });
             }
-            keep_rows!(bdf.step(&mut ode).map_err(|e| wrap(cycle, bdf.t(), e)), rows);
+            bdf.step(&mut ode).map_err(|e| fail(cycle, bdf.t(), e, &mut rows))?;
             steps_since_row += 1;
             let y_new: [f64; NSTATE] = bdf.y().try_into().expect("state dimension");
             let dh = ode.dh_over_h(&y_prev, &y_new);

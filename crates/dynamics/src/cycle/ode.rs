@@ -7,14 +7,16 @@ use pfric_reynolds::waviness::WaveProfile;
 use pfric_reynolds::{FilmProblem, FilmSolver, FilmSummary, NodeField, SolverOptions, Start, Storage};
 
 use super::side::{film_model, BalanceSums, FilmStart, SideEval, SideState};
-use super::{Coupling, CycleCounters, Engine, EngineCase, FilmStorage, SideRow, Viscosity};
+use super::{Coupling, CycleCounters, Engine, EngineCase, FilmStorage, SideRow, Thermal, Viscosity};
 use crate::bdf::OdeSystem;
 use crate::compliance::ComplianceMatrix;
 use crate::coupling::{
-    NewtonJacobian, Stiffness, JACOBIAN_STEP_RATIO, NEWTON_GAP_FLOOR, NEWTON_MAX_LEVENBERG, NEWTON_MIN_DAMPING,
-    NEWTON_MIN_LEVENBERG, NEWTON_SLOW, NEWTON_STALL_FACTOR,
+    closing_limit, JacobianReuse, NewtonJacobian, Stiffness, NEWTON_MAX_LEVENBERG, NEWTON_MIN_DAMPING,
+    NEWTON_MIN_LEVENBERG, NEWTON_STALL_FACTOR,
 };
-use crate::piston::PistonLoads;
+use crate::liner::SkirtOilTemperature;
+use crate::lubricant::Oil;
+use crate::piston::{PistonInertia, PistonLoads};
 use crate::skirt::SideMesh;
 use crate::DynamicsError;
 
@@ -134,6 +136,7 @@ impl<'a> SkirtOde<'a> {
                 shear: vec![0.0; n],
                 sensitivity: if newton { vec![0.0; n * n] } else { Vec::new() },
                 newton: None,
+                jacobian_reuse: JacobianReuse::default(),
                 stiffness,
                 newton_step: vec![0.0; n],
                 accepted: FilmStart::new(n),
@@ -248,29 +251,13 @@ impl<'a> SkirtOde<'a> {
         let e = [y[0], y[1]];
         let de = [y[2], y[3]];
         // Viscosity at the skirt mid-point (and per node).
-        let (mu_mid, per_node) = match &case.viscosity {
-            Viscosity::Constant(mu) => (*mu, None),
-            Viscosity::Oil { oil, temperature, per_node } => {
-                let t_mid = temperature
-                    .mid_point(kin.position_m)
-                    .map_err(|e| DynamicsError::invalid("liner", e.to_string()))?;
-                let mu = oil.dynamic_viscosity(t_mid).map_err(|e| DynamicsError::invalid("oil", e.to_string()))?;
-                (mu, Some((oil, temperature, *per_node, t_mid)))
-            }
-        };
+        let (mu_mid, per_node) = mid_point_viscosity(&case.viscosity, kin.position_m)?;
         let mut evals = [SideEval::default(); 2];
         for (si, side) in self.sides.iter_mut().enumerate() {
             let mesh = &side.mesh;
             let extra = match &case.thermal {
                 Some(th) => {
-                    let nx = mesh.grid.nx;
-                    th.liner
-                        .at_nodes(kin.position_m, &mesh.z, &mut self.temps[..nx])
-                        .map_err(|e| DynamicsError::invalid("thermal", e.to_string()))?;
-                    for (k, g) in side.thermal_gap.iter_mut().enumerate() {
-                        let i = k % nx;
-                        *g = th.gap_change(mesh.radius, mesh.z[i], mesh.length, self.temps[i]);
-                    }
+                    thermal_gap(th, mesh, kin.position_m, &mut self.temps, &mut side.thermal_gap)?;
                     Some(side.thermal_gap.as_slice())
                 }
                 None => None,
@@ -383,39 +370,17 @@ impl<'a> SkirtOde<'a> {
                 ev.mu_mid = mu_mid;
                 // Contact pressure from the gap to the crests' mean line, and
                 // its slope (for the Newton coupling).
-                ev.peak_contact = 0.0;
-                too_deep = None;
-                for k in 0..side.gap.len() {
-                    let h = side.total[k];
-                    let (pc, dpc) = match (&side.wavy, asperities) {
-                        (Some(w), _) => {
-                            let contact_error = |source| DynamicsError::Contact {
-                                side: mesh.side.name(),
-                                ca_deg,
-                                depth_mm: mesh.z[k % mesh.grid.nx] * 1e3,
-                                angle_deg: mesh.theta[k / mesh.grid.nx].to_degrees(),
-                                gap_um: h * 1e6,
-                                source,
-                            };
-                            let (s, beyond) = w.evaluate_continued(h).map_err(contact_error)?;
-                            // The deepest node's, raised if this iterate is the answer.
-                            if let Some(e) = beyond {
-                                if too_deep.as_ref().is_none_or(|(_, deepest)| h < *deepest) {
-                                    too_deep = Some((contact_error(e), h));
-                                }
-                            }
-                            (s.pressure, s.dpressure_dgap)
-                        }
-                        (None, Some(c)) => {
-                            let a = c.pressure_and_derivative(h);
-                            (a.pressure, a.dpressure_dgap)
-                        }
-                        (None, None) => (0.0, 0.0),
-                    };
-                    side.contact[k] = pc;
-                    side.contact_slope[k] = dpc;
-                    ev.peak_contact = ev.peak_contact.max(pc);
-                }
+                let (peak, deepest) = contact_pressure(
+                    side.wavy.as_ref(),
+                    asperities,
+                    mesh,
+                    ca_deg,
+                    &side.total,
+                    &mut side.contact,
+                    &mut side.contact_slope,
+                )?;
+                ev.peak_contact = peak;
+                too_deep = deepest;
                 let Some(c) = &side.compliance else { break };
                 if case.coupling == Coupling::Rigid {
                     break;
@@ -500,46 +465,27 @@ impl<'a> SkirtOde<'a> {
                             levenberg = (4.0 * levenberg).clamp(NEWTON_MIN_LEVENBERG, NEWTON_MAX_LEVENBERG);
                             self.counters.coupling_levenberg += 1;
                         }
-                        // The Jacobian is kept across iterations and
-                        // evaluations (a chord method) and rebuilt here, at
-                        // the current gap, when it has none yet, when the
-                        // residual falls by less than NEWTON_SLOW per step,
-                        // or when a step had to be shortened.
-                        let slow = change > NEWTON_SLOW * previous_change || damping < 1.0;
                         // Only an oil film's elastic squeeze depends on the
                         // step (a dry film's Jacobian is the contact's).
                         let squeezing = elastic_squeeze && side.film.oil_volume > 1e-3 * side.film.gap_volume;
-                        let other_step = squeezing
-                            && side.newton.as_ref().is_some_and(|j| match (j.step, step) {
-                                (Some(a), Some(b)) => !JACOBIAN_STEP_RATIO.contains(&(b / a)),
-                                (a, b) => a.is_some() != b.is_some(),
-                            });
-                        if side.newton.is_none() || slow || other_step {
+                        if side.jacobian_reuse.must_rebuild(change, previous_change, damping, squeezing, step) {
                             side.solver
                                 .pressure_gap_jacobian(&problem, &mut side.sensitivity)
                                 .map_err(|source| DynamicsError::Film { side: mesh.side.name(), ca_deg, source })?;
                             self.counters.factorizations += 1;
                             self.counters.coupling_jacobians += 1;
-                            let mut jacobian =
-                                NewtonJacobian::new(c, side.stiffness.as_ref(), &side.sensitivity, &side.contact_slope);
-                            jacobian.step = step;
-                            side.newton = Some(jacobian);
+                            side.newton = Some(NewtonJacobian::new(
+                                c,
+                                side.stiffness.as_ref(),
+                                &side.sensitivity,
+                                &side.contact_slope,
+                            ));
+                            side.jacobian_reuse.rebuilt(step);
                         }
                         let jac = side.newton.as_mut().expect("built above");
                         // Step: J d = G, with J = I - C (dp/dh + dp_c/dh).
                         jac.solve(levenberg, &mut side.elastic_new);
-                        // A step may not close any node's gap by more than
-                        // half of what it is (Eq. 5.31's dh/h applied to the
-                        // coupling iterate: the film is linearised in h, and
-                        // a gap driven through zero leaves the film model).
-                        let mut t: f64 = 1.0;
-                        for k in 0..side.gap.len() {
-                            let h = side.total[k].max(NEWTON_GAP_FLOOR);
-                            let d = side.elastic_new[k];
-                            if d < 0.0 && -d > 0.5 * h {
-                                t = t.min(0.5 * h / -d);
-                            }
-                        }
+                        let t = closing_limit(&side.total, &side.elastic_new);
                         for k in 0..side.gap.len() {
                             side.residual_prev[k] = side.elastic[k];
                             side.newton_step[k] = t * side.elastic_new[k];
@@ -577,46 +523,8 @@ impl<'a> SkirtOde<'a> {
                 return Err(e);
             }
             // Resultants: film normal force, contact force, shear and friction.
-            let ev = &mut evals[si];
-            let p = side.solver.pressure();
-            for k in 0..side.gap.len() {
-                side.shear[k] = p[k] - BOUNDARY_PRESSURE;
-            }
-            let (fx_h, m_h) = mesh.normal_resultant(&side.shear, case.inertia.pin_depth);
-            let (fx_c, m_c) = mesh.normal_resultant(&side.contact, case.inertia.pin_depth);
-            // Friction from the momentum balance: the film's axial force on
-            // the skirt is minus its force on the liner (massless oil,
-            // ambient edges), and the liner is flat, so its traction is its
-            // whole force; the skirt's wall shear alone would miss the
-            // pressure on the skirt's slope and groove flanks
-            // (pfric_reynolds::film_model). Node by node the two differ by
-            // -d(h (p - p_b))/dz, which adds no force and, at a node's
-            // lateral arm, no moment.
-            let nx = mesh.grid.nx;
-            for k in 0..side.gap.len() {
-                side.shear[k] = -side.solver.shear_stress(k % nx, k / nx).0;
-            }
-            let (ff_h, mf_h) = mesh.axial_resultant(&side.shear, case.inertia.pin_offset);
             let mu_b = case.contact.as_ref().map_or(0.0, |c| c.boundary_friction);
-            let sign = if speed > 0.0 {
-                1.0
-            } else if speed < 0.0 {
-                -1.0
-            } else {
-                0.0
-            };
-            for k in 0..side.gap.len() {
-                side.shear[k] = sign * mu_b * side.contact[k];
-            }
-            let (ff_c, mf_c) = mesh.axial_resultant(&side.shear, case.inertia.pin_offset);
-            ev.fx_hydro = fx_h;
-            ev.fx_contact = fx_c;
-            ev.m_normal = m_h + m_c;
-            ev.ff_hydro = ff_h;
-            ev.ff_contact = ff_c;
-            ev.m_friction = mf_h + mf_c;
-            ev.min_gap = side.total.iter().fold(f64::INFINITY, |m, h| m.min(*h));
-            ev.peak_film = (side.film.p_max - BOUNDARY_PRESSURE).max(0.0);
+            resultants(side, &case.inertia, mu_b, speed, &mut evals[si]);
         }
         let loads = PistonLoads {
             gas_force: gas,
@@ -773,4 +681,139 @@ pub(crate) fn side_rows(ode: &SkirtOde<'_>, y: &[f64], speed: f64) -> [SideRow; 
         };
     }
     rows
+}
+
+/// The oil viscosity at the skirt mid-point with the piston at `position`
+/// (m), and what the per-node viscosity needs: the oil, the liner
+/// temperature, whether per node, the mid-point temperature.
+#[allow(clippy::type_complexity)]
+fn mid_point_viscosity(
+    viscosity: &Viscosity,
+    position: f64,
+) -> Result<(f64, Option<(&Oil, &SkirtOilTemperature, bool, f64)>), DynamicsError> {
+    Ok(match viscosity {
+        Viscosity::Constant(mu) => (*mu, None),
+        Viscosity::Oil { oil, temperature, per_node } => {
+            let t_mid = temperature.mid_point(position).map_err(|e| DynamicsError::invalid("liner", e.to_string()))?;
+            let mu = oil.dynamic_viscosity(t_mid).map_err(|e| DynamicsError::invalid("oil", e.to_string()))?;
+            (mu, Some((oil, temperature, *per_node, t_mid)))
+        }
+    })
+}
+
+/// The thermal growth's change of the gap at each node of `mesh` with the
+/// piston at `position` (m), into `gap`; `temps` holds the liner
+/// temperature per axial node.
+fn thermal_gap(
+    th: &Thermal,
+    mesh: &SideMesh,
+    position: f64,
+    temps: &mut [f64],
+    gap: &mut [f64],
+) -> Result<(), DynamicsError> {
+    let nx = mesh.grid.nx;
+    th.liner
+        .at_nodes(position, &mesh.z, &mut temps[..nx])
+        .map_err(|e| DynamicsError::invalid("thermal", e.to_string()))?;
+    for (k, g) in gap.iter_mut().enumerate() {
+        let i = k % nx;
+        *g = th.gap_change(mesh.radius, mesh.z[i], mesh.length, temps[i]);
+    }
+    Ok(())
+}
+
+/// Contact pressure and its slope `dp_c/dh` at each node's gap `total`
+/// (to the crests' mean line), into `contact` and `slope`; returns the
+/// peak contact pressure and, for a node deeper in the liner than the
+/// contact law reaches, the deepest such node's error and gap (an error
+/// if this iterate is the answer).
+#[allow(clippy::too_many_arguments)]
+fn contact_pressure(
+    wavy: Option<&WavyContact>,
+    asperities: Option<&GreenwoodTripp>,
+    mesh: &SideMesh,
+    ca_deg: f64,
+    total: &[f64],
+    contact: &mut [f64],
+    slope: &mut [f64],
+) -> Result<(f64, Option<(DynamicsError, f64)>), DynamicsError> {
+    let mut peak = 0.0f64;
+    let mut too_deep: Option<(DynamicsError, f64)> = None;
+    for k in 0..total.len() {
+        let h = total[k];
+        let (pc, dpc) = match (wavy, asperities) {
+            (Some(w), _) => {
+                let contact_error = |source| DynamicsError::Contact {
+                    side: mesh.side.name(),
+                    ca_deg,
+                    depth_mm: mesh.z[k % mesh.grid.nx] * 1e3,
+                    angle_deg: mesh.theta[k / mesh.grid.nx].to_degrees(),
+                    gap_um: h * 1e6,
+                    source,
+                };
+                let (s, beyond) = w.evaluate_continued(h).map_err(contact_error)?;
+                // The deepest node's, raised if this iterate is the answer.
+                if let Some(e) = beyond {
+                    if too_deep.as_ref().is_none_or(|(_, deepest)| h < *deepest) {
+                        too_deep = Some((contact_error(e), h));
+                    }
+                }
+                (s.pressure, s.dpressure_dgap)
+            }
+            (None, Some(c)) => {
+                let a = c.pressure_and_derivative(h);
+                (a.pressure, a.dpressure_dgap)
+            }
+            (None, None) => (0.0, 0.0),
+        };
+        contact[k] = pc;
+        slope[k] = dpc;
+        peak = peak.max(pc);
+    }
+    Ok((peak, too_deep))
+}
+
+/// The film's and the contact's normal forces and moments, and their
+/// friction forces and moments, of one side into `ev` (its other figures
+/// are the coupling's).
+fn resultants(side: &mut SideState, inertia: &PistonInertia, mu_b: f64, speed: f64, ev: &mut SideEval) {
+    let mesh = &side.mesh;
+    let p = side.solver.pressure();
+    for k in 0..side.gap.len() {
+        side.shear[k] = p[k] - BOUNDARY_PRESSURE;
+    }
+    let (fx_h, m_h) = mesh.normal_resultant(&side.shear, inertia.pin_depth);
+    let (fx_c, m_c) = mesh.normal_resultant(&side.contact, inertia.pin_depth);
+    // Friction from the momentum balance: the film's axial force on
+    // the skirt is minus its force on the liner (massless oil,
+    // ambient edges), and the liner is flat, so its traction is its
+    // whole force; the skirt's wall shear alone would miss the
+    // pressure on the skirt's slope and groove flanks
+    // (pfric_reynolds::film_model). Node by node the two differ by
+    // -d(h (p - p_b))/dz, which adds no force and, at a node's
+    // lateral arm, no moment.
+    let nx = mesh.grid.nx;
+    for k in 0..side.gap.len() {
+        side.shear[k] = -side.solver.shear_stress(k % nx, k / nx).0;
+    }
+    let (ff_h, mf_h) = mesh.axial_resultant(&side.shear, inertia.pin_offset);
+    let sign = if speed > 0.0 {
+        1.0
+    } else if speed < 0.0 {
+        -1.0
+    } else {
+        0.0
+    };
+    for k in 0..side.gap.len() {
+        side.shear[k] = sign * mu_b * side.contact[k];
+    }
+    let (ff_c, mf_c) = mesh.axial_resultant(&side.shear, inertia.pin_offset);
+    ev.fx_hydro = fx_h;
+    ev.fx_contact = fx_c;
+    ev.m_normal = m_h + m_c;
+    ev.ff_hydro = ff_h;
+    ev.ff_contact = ff_c;
+    ev.m_friction = mf_h + mf_c;
+    ev.min_gap = side.total.iter().fold(f64::INFINITY, |m, h| m.min(*h));
+    ev.peak_film = (side.film.p_max - BOUNDARY_PRESSURE).max(0.0);
 }

@@ -10,7 +10,7 @@ use pfric_reynolds::{FilmModel, FilmSolver, FilmSummary, Smooth};
 
 use super::{FilmBalance, Texture};
 use crate::compliance::ComplianceMatrix;
-use crate::coupling::{NewtonJacobian, Stiffness};
+use crate::coupling::{JacobianReuse, NewtonJacobian, Stiffness};
 use crate::skirt::SideMesh;
 use crate::DynamicsError;
 
@@ -37,6 +37,8 @@ pub(crate) struct SideState {
     pub(crate) sensitivity: Vec<f64>,
     /// The Newton coupling's factorised Jacobian, kept across evaluations.
     pub(crate) newton: Option<NewtonJacobian>,
+    /// When the Newton coupling rebuilds `newton`.
+    pub(crate) jacobian_reuse: JacobianReuse,
     /// `K = C^-1` for the Newton coupling's stiffness form (None: singular
     /// `C`, or no Newton coupling).
     pub(crate) stiffness: Option<std::sync::Arc<Stiffness>>,
