@@ -8,8 +8,12 @@ pub mod error;
 pub mod film_model;
 pub mod flow_factors;
 pub mod grid;
+// The film solver's sparse kernels: public only so that benches/film.rs can time
+// them apart from the solver; not part of the crate's interface.
+#[doc(hidden)]
 pub mod multifrontal;
 pub mod solver;
+#[doc(hidden)]
 pub mod sparse;
 pub mod waviness;
 
