@@ -1,18 +1,11 @@
-//! Reading case files: TOML parsing with file-and-key error messages, and
-//! range checks that name the key, the value and the accepted range.
+//! Checks of a case file's values against each other (what a key registry,
+//! `crate::keys`, cannot check key by key), with messages that name the
+//! file, the key, the value and the accepted range.
 
 use std::fmt::Display;
 use std::path::{Path, PathBuf};
 
-use anyhow::{anyhow, Context, Result};
-use serde::de::DeserializeOwned;
-
-/// Reads and parses a TOML file into `T` (which denies unknown fields); a
-/// syntax error, an unknown key or a wrong type names the file, line and key.
-pub fn read_toml<T: DeserializeOwned>(path: &Path) -> Result<T> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    toml::from_str(&text).map_err(|e| anyhow!("{}: {}", path.display(), e.to_string().trim_end()))
-}
+use anyhow::{anyhow, Result};
 
 /// A validation context: the file whose keys are being checked.
 pub struct Checker<'a> {

@@ -26,6 +26,14 @@ pub enum Kind {
         /// Factor from the key's unit to SI.
         to_si: f64,
     },
+    /// A real number above 0 (0 itself refused: a length, a viscosity) and
+    /// at most `max`, in the key's unit, converted to SI by `to_si`.
+    Positive {
+        /// Largest accepted value (inclusive).
+        max: f64,
+        /// Factor from the key's unit to SI.
+        to_si: f64,
+    },
     /// A whole number.
     Int {
         /// Smallest accepted.
@@ -229,17 +237,6 @@ fn set_text(v: &toml::Value) -> String {
     }
 }
 
-/// Flattens a TOML table into dotted paths.
-fn flatten(prefix: &str, table: &toml::Table, out: &mut Vec<(String, toml::Value)>) {
-    for (k, v) in table {
-        let path = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
-        match v {
-            toml::Value::Table(t) => flatten(&path, t, out),
-            other => out.push((path, other.clone())),
-        }
-    }
-}
-
 /// Edit distance, for "did you mean".
 fn distance(a: &str, b: &str) -> usize {
     let b: Vec<char> = b.chars().collect();
@@ -275,7 +272,7 @@ pub fn parse_set_value(text: &str) -> toml::Value {
 
 fn type_name(kind: &Kind) -> String {
     match kind {
-        Kind::Real { .. } => "a number".into(),
+        Kind::Real { .. } | Kind::Positive { .. } => "a number".into(),
         Kind::Int { .. } => "a whole number".into(),
         Kind::Choice(c) => format!("one of {}", c.join(", ")),
         Kind::Bool => "true or false".into(),
@@ -287,6 +284,7 @@ fn type_name(kind: &Kind) -> String {
 fn accepted(kind: &Kind) -> String {
     match kind {
         Kind::Real { min, max, .. } => format!("accepted range {min} to {max}"),
+        Kind::Positive { max, .. } => format!("must be positive, at most {max}"),
         Kind::Int { min, max } => format!("accepted range {min} to {max}"),
         other => format!("must be {}", type_name(other)),
     }
@@ -306,7 +304,7 @@ fn check(file: &Path, source: &Source, spec: &KeySpec, v: &toml::Value) -> Resul
         }
     };
     match spec.kind {
-        Kind::Real { min, max, to_si } => {
+        Kind::Real { to_si, .. } | Kind::Positive { to_si, .. } => {
             let x = match v {
                 toml::Value::Float(f) => *f,
                 toml::Value::Integer(i) => *i as f64,
@@ -315,7 +313,12 @@ fn check(file: &Path, source: &Source, spec: &KeySpec, v: &toml::Value) -> Resul
             if !x.is_finite() {
                 return Err(bad(&format_args!("not finite; {} {}", accepted(&spec.kind), spec.unit)));
             }
-            if !(x >= min && x <= max) {
+            let inside = match spec.kind {
+                Kind::Positive { max, .. } => x > 0.0 && x <= max,
+                Kind::Real { min, max, .. } => x >= min && x <= max,
+                _ => unreachable!("real kinds only"),
+            };
+            if !inside {
                 return Err(bad(&format_args!("out of range; {} {}", accepted(&spec.kind), spec.unit)));
             }
             Ok(Value::Real(x * to_si))
@@ -370,13 +373,28 @@ enum Source {
 }
 
 /// Reads `file` against `registry`, with `overrides` (`path`, value text)
-/// applied on top, as `--set` does.
+/// applied on top, as `--set` does (an engine case: an unknown key points
+/// to docs/case-reference.md).
 pub fn read(registry: &'static [KeySpec], file: &Path, overrides: &[(String, String)]) -> Result<Values> {
+    read_documented(registry, CASE_REFERENCE, file, overrides)
+}
+
+/// The page an engine case's unknown key points to.
+const CASE_REFERENCE: &str = "docs/case-reference.md";
+
+/// [`read`] for a registry documented on the page `doc` (the page an
+/// unknown key's message points to).
+pub fn read_documented(
+    registry: &'static [KeySpec],
+    doc: &str,
+    file: &Path,
+    overrides: &[(String, String)],
+) -> Result<Values> {
     let text = std::fs::read_to_string(file).with_context(|| format!("cannot read {}", file.display()))?;
     let table: toml::Table =
         toml::from_str(&text).map_err(|e| anyhow!("{}: {}", file.display(), e.to_string().trim_end()))?;
     let mut flat = Vec::new();
-    flatten("", &table, &mut flat);
+    pfric_sweep::flatten("", &table, &mut flat);
     let mut flat: Vec<(String, toml::Value, Origin)> = flat.into_iter().map(|(p, v)| (p, v, Origin::File)).collect();
     let mut replaced = BTreeMap::new();
     for (path, value) in overrides {
@@ -392,13 +410,13 @@ pub fn read(registry: &'static [KeySpec], file: &Path, overrides: &[(String, Str
             None => flat.push((path.clone(), parsed, Origin::Set)),
         }
     }
-    validate(registry, file, flat, &replaced)
+    validate(registry, doc, file, flat, &replaced)
 }
 
 /// Validates flattened `(path, value)` pairs, all from `file`.
 pub fn from_flat(registry: &'static [KeySpec], file: &Path, flat: Vec<(String, toml::Value)>) -> Result<Values> {
     let flat = flat.into_iter().map(|(p, v)| (p, v, Origin::File)).collect();
-    validate(registry, file, flat, &BTreeMap::new())
+    validate(registry, CASE_REFERENCE, file, flat, &BTreeMap::new())
 }
 
 /// The text of a governing key's value, as the conditions of [`Applies`] name it.
@@ -479,6 +497,7 @@ fn default_toml(spec: &KeySpec) -> Option<toml::Value> {
 
 fn validate(
     registry: &'static [KeySpec],
+    doc: &str,
     file: &Path,
     flat: Vec<(String, toml::Value, Origin)>,
     replaced: &BTreeMap<String, toml::Value>,
@@ -489,11 +508,10 @@ fn validate(
         let Some(spec) = spec(registry, &path) else {
             let hint = nearest(registry, &path).map(|n| format!("; did you mean `{n}`?")).unwrap_or_default();
             match origin {
-                Origin::Set => bail!(
-                    "--set {path}: unknown key `{path}` of the case {}{hint} (see docs/case-reference.md)",
-                    file.display()
-                ),
-                _ => bail!("{}: unknown key `{path}`{hint} (see docs/case-reference.md)", file.display()),
+                Origin::Set => {
+                    bail!("--set {path}: unknown key `{path}` of the case {}{hint} (see {doc})", file.display())
+                }
+                _ => bail!("{}: unknown key `{path}`{hint} (see {doc})", file.display()),
             }
         };
         given.insert(spec.path, v);
@@ -549,18 +567,52 @@ fn default_text(spec: &KeySpec) -> String {
 
 /// The Markdown reference of a registry (docs/case-reference.md is this text).
 pub fn reference_markdown(title: &str, intro: &str, registry: &[KeySpec]) -> String {
+    reference_markdown_with_notes(title, intro, registry, &[], "")
+}
+
+/// What a reference page says about one section of its file, besides the
+/// keys' table.
+pub struct SectionNote {
+    /// The section (`gap` for `[gap]`).
+    pub section: &'static str,
+    /// Added to the section's heading (" (required)").
+    pub heading: &'static str,
+    /// Paragraphs after the section's table (Markdown, may be empty).
+    pub text: &'static str,
+}
+
+/// [`reference_markdown`] with prose of its own per section and a closing
+/// part (`outro`, Markdown) after the last section (docs/film-file.md).
+pub fn reference_markdown_with_notes(
+    title: &str,
+    intro: &str,
+    registry: &[KeySpec],
+    notes: &[SectionNote],
+    outro: &str,
+) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "# {title}\n\n{intro}\n");
     let mut section = "";
+    let note = |sec: &str| notes.iter().find(|n| n.section == sec);
+    let close = |out: &mut String, sec: &str| {
+        if let Some(n) = note(sec).filter(|n| !n.text.is_empty()) {
+            let _ = writeln!(out, "\n{}", n.text.trim_end());
+        }
+    };
     for spec in registry {
         let sec = spec.path.split('.').next().unwrap_or("");
         if sec != section {
+            close(&mut out, section);
             section = sec;
-            let _ =
-                writeln!(out, "\n## `[{sec}]`\n\n| key | unit | default | accepted | meaning |\n|---|---|---|---|---|");
+            let heading = note(sec).map_or("", |n| n.heading);
+            let _ = writeln!(
+                out,
+                "\n## `[{sec}]`{heading}\n\n| key | unit | default | accepted | meaning |\n|---|---|---|---|---|"
+            );
         }
         let acc = match spec.kind {
             Kind::Real { min, max, .. } => format!("{min} to {max}"),
+            Kind::Positive { max, .. } => format!("above 0, at most {max}"),
             Kind::Int { min, max } => format!("{min} to {max}"),
             Kind::Choice(c) => c.iter().map(|x| format!("`{x}`")).collect::<Vec<_>>().join(", "),
             Kind::Bool => "true, false".into(),
@@ -576,6 +628,10 @@ pub fn reference_markdown(title: &str, intro: &str, registry: &[KeySpec]) -> Str
             }
         };
         let _ = writeln!(out, "| `{key}` | {} | {} | {acc} | {}{when} |", spec.unit, default_text(spec), spec.doc);
+    }
+    close(&mut out, section);
+    if !outro.is_empty() {
+        let _ = writeln!(out, "\n{}", outro.trim_end());
     }
     out
 }

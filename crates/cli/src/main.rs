@@ -29,6 +29,8 @@ enum Command {
     CaseReference,
     /// Solve one lubricating film (Reynolds equation) from a film file.
     Film(film::FilmArgs),
+    /// Print the reference of film file keys (docs/film-file.md).
+    FilmReference,
     /// Lubricant library: list oils, evaluate viscosity, plot it.
     Oil(oil::OilArgs),
     /// Run a grid of cases across cores (docs/sweep.md); `sweep merge` joins shards.
@@ -45,6 +47,7 @@ fn main() -> ExitCode {
         Command::Cycle(args) => cycle::run_cycle(args, &mut out),
         Command::CaseReference => cycle::print_reference(&mut out),
         Command::Film(args) => film::run(args, &mut out),
+        Command::FilmReference => film::print_reference(&mut out),
         Command::Oil(args) => oil::run(args, &mut out),
         Command::Sweep(args) => sweep::run(args, &mut out),
         Command::Report(args) => report::run(args, &mut out),

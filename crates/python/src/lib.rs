@@ -413,6 +413,8 @@ fn case_keys(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
         d.set_item("doc", k.doc)?;
         let (kind, range): (&str, Option<(f64, f64)>) = match k.kind {
             keys::Kind::Real { min, max, .. } => ("real", Some((min, max))),
+            // (Film-file keys only; the engine case has none.)
+            keys::Kind::Positive { max, .. } => ("real", Some((0.0, max))),
             keys::Kind::Int { min, max } => ("int", Some((min as f64, max as f64))),
             keys::Kind::Choice(c) => {
                 d.set_item("choices", c.to_vec())?;

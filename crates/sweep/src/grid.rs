@@ -194,8 +194,9 @@ pub fn value_text(v: &Value) -> String {
 }
 
 /// Flattens nested tables into dotted keys (`[set] film.axial_nodes = 10`
-/// and `[set] "film.axial_nodes" = 10` are the same key).
-fn flatten(prefix: &str, table: &toml::Table, out: &mut Vec<(String, Value)>) {
+/// and `[set] "film.axial_nodes" = 10` are the same key); the case readers
+/// of the CLI flatten their files with it too.
+pub fn flatten(prefix: &str, table: &toml::Table, out: &mut Vec<(String, Value)>) {
     for (k, v) in table {
         let path = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
         match v {

@@ -33,7 +33,7 @@ mod store;
 pub use error::{GridError, SweepError};
 pub use exec::{merge, run, Figure, Figures, Observer, Options, Quiet, Report, Runner, Status};
 pub use files::{temporary_of, write_atomic, write_file, OutputFile, FAIL_WRITES_ENV};
-pub use grid::{value_text, Axis, CaseKeys, Design, Grid, Plan, RunSpec, Shard, Spacing, DEFAULT_MAX_RUNS};
+pub use grid::{flatten, value_text, Axis, CaseKeys, Design, Grid, Plan, RunSpec, Shard, Spacing, DEFAULT_MAX_RUNS};
 pub use lock::{Lock, LOCK_FILE};
 pub use progress::{shard_progress, ShardProgress};
 pub use sensitivity::{sensitivity, AxisEffect, Measure, Point, Sensitivity, Step};
