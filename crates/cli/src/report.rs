@@ -33,8 +33,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use pfric_dynamics::lubricant::OilLibrary;
-use pfric_sweep::{Completion, COMPLETE_FILE};
-use serde::Deserialize;
+use pfric_sweep::{Completion, Manifest, ManifestAxis, Table, COMPLETE_FILE};
 
 use crate::plot::{render, LineChart, Series};
 
@@ -50,26 +49,6 @@ pub struct ReportArgs {
     /// Picture formats, comma separated (svg, png; empty: tables only).
     #[arg(long, value_name = "FMT,...", value_delimiter = ',', default_value = "svg")]
     pub formats: Vec<String>,
-}
-
-#[derive(Debug, Deserialize)]
-struct ManifestAxis {
-    key: String,
-    label: String,
-}
-
-#[derive(Debug, Deserialize)]
-struct ManifestRun {
-    id: usize,
-    axis: Option<usize>,
-}
-
-#[derive(Debug, Deserialize)]
-struct Manifest {
-    name: String,
-    design: String,
-    axes: Vec<ManifestAxis>,
-    runs: Vec<ManifestRun>,
 }
 
 /// One row of sweep.csv, by column name.
@@ -164,31 +143,18 @@ fn fixed(v: Option<f64>, decimals: usize) -> String {
     }
 }
 
+/// One sweep folder, read with the sweep store's own readers
+/// (`sweep.json` as [`Manifest::read`], `sweep.csv` as [`Table::read`] against
+/// the manifest's header, dropping a last line cut short as `--resume` does).
 fn read_study(dir: &Path) -> Result<Study> {
     let json_path = dir.join("sweep.json");
-    let text = std::fs::read_to_string(&json_path).with_context(|| format!("reading {}", json_path.display()))?;
-    let manifest: Manifest =
-        serde_json::from_str(&text).with_context(|| format!("{}: not a pfric sweep manifest", json_path.display()))?;
+    let manifest = Manifest::read(dir)?;
     let csv_path = dir.join("sweep.csv");
-    let bytes = std::fs::read(&csv_path).with_context(|| format!("reading {}", csv_path.display()))?;
-    // A last line without its newline is a row cut short (a kill, a full
-    // disk): not a run's row; `--resume` drops it too.
-    let whole_lines = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-    let mut reader = csv::Reader::from_reader(&bytes[..whole_lines]);
-    let headers = reader.headers().with_context(|| format!("{}: no header line", csv_path.display()))?.clone();
-    for need in ["run_id", "label", "status", "error"] {
-        if !headers.iter().any(|h| h == need) {
-            bail!("{}: no `{need}` column (is this a pfric sweep.csv?)", csv_path.display());
-        }
-    }
-    let mut rows = Vec::new();
-    for (line, record) in reader.records().enumerate() {
-        let record = record.with_context(|| format!("{}: row {}", csv_path.display(), line + 1))?;
-        let cells: BTreeMap<String, String> =
-            headers.iter().zip(record.iter()).map(|(h, v)| (h.to_string(), v.to_string())).collect();
-        let run_id = cells["run_id"].parse::<usize>().with_context(|| {
-            format!("{}: row {}: run_id `{}` is not a number", csv_path.display(), line + 1, cells["run_id"])
-        })?;
+    let (table, _cut_short) = Table::read(&csv_path, &manifest.columns)?;
+    let mut rows = Vec::with_capacity(table.rows.len());
+    for (r, cells) in table.rows.iter().enumerate() {
+        let run_id = table.id(r).expect("Table::read checks every run_id");
+        let cells = table.columns.iter().cloned().zip(cells.iter().cloned()).collect();
         rows.push(Row { run_id, cells });
     }
     if rows.is_empty() {
@@ -331,7 +297,7 @@ fn sorted_points<'a>(
 fn study_charts(study: &Study, oils: &OilLibrary) -> Vec<LineChart> {
     let m = &study.manifest;
     let all: Vec<&Row> = study.rows.iter().collect();
-    match (m.design.as_str(), m.axes.len()) {
+    match (m.design.name(), m.axes.len()) {
         ("full-factorial", 1) => {
             let axis = &m.axes[0];
             let pts = sorted_points(study.rows.iter(), axis, oils);
@@ -526,8 +492,14 @@ fn study_table(study: &Study) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "## {}{}\n", m.name, study.partial_note());
     let ok = study.rows.iter().filter(|r| r.ok()).count();
-    let _ =
-        writeln!(s, "Design `{}`; {} runs, {} ok, {} failed.\n", m.design, study.rows.len(), ok, study.rows.len() - ok);
+    let _ = writeln!(
+        s,
+        "Design `{}`; {} runs, {} ok, {} failed.\n",
+        m.design.name(),
+        study.rows.len(),
+        ok,
+        study.rows.len() - ok
+    );
     if !study.missing.is_empty() {
         let ids: Vec<String> = study.missing.iter().take(20).map(|i| i.to_string()).collect();
         let _ = writeln!(
@@ -707,9 +679,25 @@ mod tests {
             Row { run_id: id, cells }
         };
         let manifest = Manifest {
+            format: "pfric-sweep/1".into(),
+            tool: "pfric test".into(),
             name: "s".into(),
-            design: "full-factorial".into(),
-            axes: vec![ManifestAxis { key: "x.y".into(), label: "x".into() }],
+            design: pfric_sweep::Design::FullFactorial,
+            grid_file: String::new(),
+            grid_hash: String::new(),
+            base_file: String::new(),
+            base_hash: String::new(),
+            inputs: Vec::new(),
+            shard: pfric_sweep::Shard::ALL,
+            runs_total: 2,
+            columns: Vec::new(),
+            axes: vec![ManifestAxis {
+                key: "x.y".into(),
+                label: "x".into(),
+                values: Vec::new(),
+                percents_of_base: None,
+                base: None,
+            }],
             runs: Vec::new(),
         };
         let rows = vec![
