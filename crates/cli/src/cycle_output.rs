@@ -363,35 +363,9 @@ pub fn write_snapshots(dir: &Path, result: &CycleResult) -> Result<Vec<PathBuf>>
 // Pictures
 // ---------------------------------------------------------------------------
 
-use crate::plot::register_font;
-
-/// Picture file format.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Format {
-    /// Scalable vector graphics.
-    Svg,
-    /// Portable network graphics.
-    Png,
-}
-
-impl Format {
-    /// `svg` or `png` (case-insensitive, an optional leading dot).
-    fn parse(name: &str) -> Result<Self> {
-        match name.trim_start_matches('.').to_ascii_lowercase().as_str() {
-            "svg" => Ok(Format::Svg),
-            "png" => Ok(Format::Png),
-            other => bail!("unknown picture format `{other}`; expected svg or png"),
-        }
-    }
-
-    /// File extension.
-    fn extension(self) -> &'static str {
-        match self {
-            Format::Svg => "svg",
-            Format::Png => "png",
-        }
-    }
-}
+// Drawn by the one picture backend, `crate::plot`; this part is what a cycle's
+// pictures show.
+use crate::plot::{draw_to, register_font, Drawing, Format};
 
 /// Line colours: the "tab10" blue, red, green, orange, and black for totals.
 const BLUE_LINE: RGBColor = RGBColor(31, 119, 180);
@@ -717,37 +691,20 @@ pub fn write_plots(dir: &Path, result: &CycleResult, formats: &[&str]) -> Result
     for (stem, picture, size) in &pictures {
         for &format in &chosen {
             let path = dir.join(format!("{stem}.{}", format.extension()));
-            render(picture, &path, format, *size)?;
+            draw_to(picture, &path, format, *size)?;
             written.push(path);
         }
     }
     Ok(written)
 }
 
-/// Draws `picture` into `path`.
-fn render(picture: &Picture<'_>, path: &Path, format: Format, size: (u32, u32)) -> Result<()> {
-    match format {
-        Format::Svg => {
-            let root = SVGBackend::new(path, size).into_drawing_area();
-            draw_picture(&root, picture).with_context(|| format!("drawing {}", path.display()))?;
-            root.present().map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
+impl Drawing for Picture<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+        root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
+        match self {
+            Picture::Crank(chart) => draw_crank_chart(root, chart),
+            Picture::Map(map) => draw_field_map(root, map),
         }
-        Format::Png => {
-            let root = BitMapBackend::new(path, size).into_drawing_area();
-            draw_picture(&root, picture).with_context(|| format!("drawing {}", path.display()))?;
-            root.present().map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
-        }
-    }
-    // plotters reports some write failures only on drop: check the file exists.
-    std::fs::metadata(path).with_context(|| format!("picture {} was not written", path.display()))?;
-    Ok(())
-}
-
-fn draw_picture<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, picture: &Picture<'_>) -> Result<()> {
-    root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
-    match picture {
-        Picture::Crank(chart) => draw_crank_chart(root, chart),
-        Picture::Map(map) => draw_field_map(root, map),
     }
 }
 

@@ -1,8 +1,15 @@
-//! Line charts to SVG or PNG (plotters), reusable for any x-y series.
+//! The one picture backend of pfric: every picture (the cycle's charts and
+//! maps, the sweep's and the report's charts, the oil's curves) is drawn by
+//! [`draw_to`] in one of the [`Format`]s, from the one `--formats` list
+//! ([`picture_formats`]).
 //!
-//! A [`LineChart`] is a title, axis labels, optional log axes and several
-//! labelled [`Series`]; [`render`] draws one or more charts side by side into
-//! a file whose extension picks the backend (`.svg` vector, `.png` bitmap).
+//! A [`Drawing`] is anything that draws itself onto a plotters drawing area
+//! of either backend. The common one is here: a [`LineChart`] is a title,
+//! axis labels, optional log axes and several labelled [`Series`]; [`render`]
+//! draws one or more charts side by side into a file whose extension picks
+//! the backend (`.svg` vector, `.png` bitmap). The crank-angle charts and
+//! field maps of a cycle (`crate::cycle_output`) and the tornado chart of a
+//! sweep (`crate::sweep_plot`) are Drawings of their own.
 //! Text uses the DejaVu Sans font shipped in `assets/fonts/` (registered once
 //! with plotters' `ab_glyph` loader, so no system font is needed).
 
@@ -51,6 +58,24 @@ pub enum Format {
 }
 
 impl Format {
+    /// `svg` or `png` (case-insensitive, an optional leading dot), as the
+    /// `--formats` lists give them.
+    pub fn parse(name: &str) -> anyhow::Result<Self> {
+        match name.trim_start_matches('.').to_ascii_lowercase().as_str() {
+            "svg" => Ok(Format::Svg),
+            "png" => Ok(Format::Png),
+            other => bail!("unknown picture format `{other}`; expected svg or png"),
+        }
+    }
+
+    /// File extension.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Format::Svg => "svg",
+            Format::Png => "png",
+        }
+    }
+
     /// `.svg` or `.png` (case-insensitive); anything else is an error.
     pub fn from_path(path: &Path) -> anyhow::Result<Self> {
         match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
@@ -71,27 +96,53 @@ pub(crate) fn register_font() -> anyhow::Result<()> {
     }
 }
 
+/// A picture: draws itself onto a drawing area of either backend.
+pub(crate) trait Drawing {
+    /// Draws onto `root` (the whole picture).
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()>;
+}
+
+/// The picture backend: draws `picture` into `path` as `format`, `size`
+/// pixels; an error names the file.
+pub(crate) fn draw_to(picture: &impl Drawing, path: &Path, format: Format, size: (u32, u32)) -> anyhow::Result<()> {
+    register_font()?;
+    match format {
+        Format::Svg => {
+            let root = SVGBackend::new(path, size).into_drawing_area();
+            picture.draw(&root).with_context(|| format!("drawing {}", path.display()))?;
+            root.present().map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
+        }
+        Format::Png => {
+            let root = BitMapBackend::new(path, size).into_drawing_area();
+            picture.draw(&root).with_context(|| format!("drawing {}", path.display()))?;
+            root.present().map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
+        }
+    }
+    // plotters reports some write failures only on drop: check the file exists.
+    std::fs::metadata(path).with_context(|| format!("picture {} was not written", path.display()))?;
+    Ok(())
+}
+
+/// Line charts side by side.
+struct Charts<'a>(&'a [LineChart]);
+
+impl Drawing for Charts<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
+        draw_all(root, self.0)
+    }
+}
+
 /// Draws `charts` side by side into `path` (`size` pixels overall).
 pub fn render(charts: &[LineChart], path: &Path, size: (u32, u32)) -> anyhow::Result<()> {
     if charts.is_empty() {
         bail!("nothing to plot");
     }
-    register_font()?;
-    match Format::from_path(path)? {
-        Format::Svg => {
-            let root = SVGBackend::new(path, size).into_drawing_area();
-            draw_all(&root, charts)?;
-            root.present().map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
-        }
-        Format::Png => {
-            let root = BitMapBackend::new(path, size).into_drawing_area();
-            draw_all(&root, charts)?;
-            root.present().map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
-        }
+    let format = Format::from_path(path)?;
+    // A chart with nothing to draw is the caller's mistake, not the file's.
+    for chart in charts {
+        ranges(chart)?;
     }
-    // plotters reports some write failures only on drop: check the file exists.
-    std::fs::metadata(path).with_context(|| format!("plot {} was not written", path.display()))?;
-    Ok(())
+    draw_to(&Charts(charts), path, format, size)
 }
 
 fn draw_all<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, charts: &[LineChart]) -> anyhow::Result<()> {
@@ -215,18 +266,13 @@ where
 }
 
 /// Checks a `--formats` list (svg, png; case and a leading dot ignored),
-/// drops empty entries and repeats.
+/// drops empty entries and repeats; the names are the formats' extensions.
 pub(crate) fn picture_formats(formats: &[String]) -> anyhow::Result<Vec<String>> {
     let mut out: Vec<String> = Vec::new();
-    for f in formats.iter().map(|f| f.trim().trim_start_matches('.').to_ascii_lowercase()) {
-        match f.as_str() {
-            "" => {}
-            "svg" | "png" => {
-                if !out.contains(&f) {
-                    out.push(f)
-                }
-            }
-            other => anyhow::bail!("--formats: unknown picture format `{other}`; expected svg or png"),
+    for f in formats.iter().map(|f| f.trim()).filter(|f| !f.trim_start_matches('.').is_empty()) {
+        let name = Format::parse(f).map_err(|e| anyhow!("--formats: {e}"))?.extension().to_string();
+        if !out.contains(&name) {
+            out.push(name)
         }
     }
     Ok(out)

@@ -14,14 +14,14 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use pfric_sweep::{AxisEffect, Sensitivity};
 
-use crate::plot::{register_font, render, Format, LineChart, Series};
+use crate::plot::{draw_to, render, Drawing, Format, LineChart, Series};
 
 /// `friction_3_oil grade` -> `friction_3_oil-grade`: file-name safe.
 fn slug(label: &str) -> String {
@@ -207,22 +207,17 @@ fn draw_tornado<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, s: &Sensitivi
     Ok(())
 }
 
-fn tornado(path: &Path, s: &Sensitivity, size: (u32, u32)) -> Result<()> {
-    register_font()?;
-    match Format::from_path(path)? {
-        Format::Svg => {
-            let root = SVGBackend::new(path, size).into_drawing_area();
-            draw_tornado(&root, s).with_context(|| format!("drawing {}", path.display()))?;
-            root.present().map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
-        }
-        Format::Png => {
-            let root = BitMapBackend::new(path, size).into_drawing_area();
-            draw_tornado(&root, s).with_context(|| format!("drawing {}", path.display()))?;
-            root.present().map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
-        }
+/// The tornado chart of a sensitivity table, as a picture.
+struct Tornado<'a>(&'a Sensitivity);
+
+impl Drawing for Tornado<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+        draw_tornado(root, self.0)
     }
-    std::fs::metadata(path).with_context(|| format!("picture {} was not written", path.display()))?;
-    Ok(())
+}
+
+fn tornado(path: &Path, s: &Sensitivity, size: (u32, u32)) -> Result<()> {
+    draw_to(&Tornado(s), path, Format::from_path(path)?, size)
 }
 
 /// Writes the pictures in each of `formats` (`svg`, `png`) into `dir`. A
