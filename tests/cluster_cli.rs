@@ -10,9 +10,7 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-#[path = "common/sweep_grid.rs"]
-mod sweep_grid;
-use sweep_grid::{local_sweep, ok, pfric, refused, rows, small_grid};
+use crate::common::sweep_grid::{local_sweep, ok, pfric, refused, rows, small_grid};
 
 fn slurm(grid: &Path, out: &Path, extra: &[&str]) -> Output {
     pfric().arg("sweep").arg(grid).arg("--slurm").arg("--out").arg(out).args(extra).output().unwrap()

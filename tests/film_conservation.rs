@@ -4,13 +4,8 @@
 //! profile). MODEL.md Sections 4-5; issue "friction that obeys momentum, mass
 //! and energy balance".
 
-mod common;
-
-#[path = "common/film_cases.rs"]
-mod film_cases;
-
-use common::references::InclinedSlider;
-use film_cases::{film, rel, MU};
+use crate::common::film_cases::{film, rel, MU};
+use pfric_references::InclinedSlider;
 
 /// The incline of the issue: h 20 -> 10 um over 40 mm, 60 mm wide, 10 m/s.
 fn incline_case(nx: usize, cavitation: &str, supply_um: Option<f64>) -> String {

@@ -3,21 +3,16 @@
 //! Each test names its reference, states its tolerance and why, and shows the
 //! error falling with the grid (second order where the solution is smooth).
 //!
-//! The references are in `tests/common/references.rs`, derived independently
+//! The references are in the `pfric-references` crate (crates/references), derived independently
 //! of the solver (closed forms, series, quadrature).
 
-mod common;
-
-#[path = "common/film_cases.rs"]
-mod film_cases;
-
-use common::references::{
-    finite_slider_load, long_journal, short_journal_ocvirk, squeeze_disk_load, squeeze_strip_load, CylinderPlane,
-    InclinedSlider, LongBearingBc, PocketedPadJfo, RAIMONDI_BOYD_FULL_LD1,
-};
-use film_cases::{
+use crate::common::film_cases::{
     cavitated_zone, cylinder_case, cylinder_rupture, disk_case, film, film_file, journal_case, mass_residual, orders,
     pocket_case, rel, skirt_patch_path, slider_case, strip_case, MU,
+};
+use pfric_references::{
+    finite_slider_load, long_journal, short_journal_ocvirk, squeeze_disk_load, squeeze_strip_load, CylinderPlane,
+    InclinedSlider, LongBearingBc, PocketedPadJfo, RAIMONDI_BOYD_FULL_LD1,
 };
 
 /// VALIDATION 1: infinitely wide fixed-incline slider, K = 2 (Hamrock et al.

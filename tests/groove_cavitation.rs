@@ -18,10 +18,7 @@
 //! the two extrapolations agreeing is the check that the reference is
 //! converged, their mean is the reference.
 
-#[path = "common/film_cases.rs"]
-mod film_cases;
-
-use film_cases::{film, rel, Run};
+use crate::common::film_cases::{film, rel, Run};
 
 /// How the grooves' gradual flank faces the sliding: the sawtooth ramps
 /// slowly through `2 A` and drops back at once. `Diverging`: the gap grows

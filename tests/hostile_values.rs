@@ -7,9 +7,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
-#[path = "common/sweep_grid.rs"]
-mod sweep_grid;
-use sweep_grid::{base_case as case, pfric, COARSE_RIGID as RIGID};
+use crate::common::sweep_grid::{base_case as case, pfric, COARSE_RIGID as RIGID};
 
 /// `pfric cycle` on `file` into `out` with the rigid variant, `extra`
 /// arguments after it, no pictures.

@@ -15,9 +15,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-#[path = "common/sweep_grid.rs"]
-mod sweep_grid;
-use sweep_grid::{base_case, pfric, COARSE_RIGID as COARSE, COARSE_RIGID_SET as COARSE_SET};
+use crate::common::sweep_grid::{base_case, pfric, COARSE_RIGID as COARSE, COARSE_RIGID_SET as COARSE_SET};
 
 fn cycle(out: &Path, extra: &[&str]) -> Output {
     pfric()

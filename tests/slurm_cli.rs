@@ -6,16 +6,14 @@
 //! These tests need a running Slurm (`sbatch` and `scontrol` answering), so
 //! they are `#[ignore]`d in a plain `cargo test`; `.ci/run` starts a
 //! single-node Slurm (`.ci/slurm start DIR`, with SLURM_CONF) and runs them
-//! with `cargo test --release -p pfric-cli --test slurm_cli -- --ignored`.
+//! with `cargo test --release -p pfric-cli --test integration -- --ignored slurm_cli::`.
 //! Run so without a Slurm, they fail, naming what is missing.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-#[path = "common/sweep_grid.rs"]
-mod sweep_grid;
-use sweep_grid::{local_sweep, ok, pfric, refused, rows, small_grid};
+use crate::common::sweep_grid::{local_sweep, ok, pfric, refused, rows, small_grid};
 
 /// The coarse 6-run grid's jobs go from submission to merged in 2-10 s on
 /// two cores; a job not ended after this long is a failure, not slowness.

@@ -14,8 +14,8 @@
 //! (what CI runs) keeps the four studies that carry the model's main
 //! statements (viscosity, oil film, waviness, the viscosity model: 10
 //! runs, about 6 minutes on two cores); the other five (13 runs) are
-//! `#[ignore]`d and run with `cargo test --release -p pfric-cli --test thesis_trends --
-//! --ignored` (about 30 minutes, most of it the 125 um clearance's eight
+//! `#[ignore]`d and run with `cargo test --release -p pfric-cli --test integration --
+//! --ignored thesis_trends::` (about 30 minutes, most of it the 125 um clearance's eight
 //! slapping cycles), and every one of their points is in the
 //! full sweeps that docs/validation.md is made from.
 //!

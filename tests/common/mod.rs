@@ -1,20 +1,16 @@
 //! Shared test support for the pfric integration tests.
 //!
-//! `mod common;` from any `tests/*.rs` file brings in
-//! - [`references`]: independent reference solutions (closed forms, series,
-//!   quadrature) for the film-solver validation cases of `VALIDATION.md`
-//!   ("Film solver", items 1-6);
-//! - [`numerics`]: the small quadrature / root-finding / tridiagonal helpers
-//!   the references use (test support only).
+//! The integration binary (`tests/tests.rs`) declares `mod common;`; an area's
+//! module takes what it needs with `use crate::common::...`:
+//! - [`film_cases`]: the film files of the VALIDATION.md cases, run through
+//!   `pfric film --json` (film_validation, film_reference_table, ...);
+//! - [`sweep_grid`]: the binary, the shipped case, its coarse rigid variant and
+//!   small sweep grids (the sweep, cluster, Slurm and hostile-input areas).
 //!
-//! Both files are `std`-only and never call the production crates, so what
-//! they compute is independent of the code under test.
-//!
-//! Note: the self-tests of these modules (`#[cfg(test)] mod tests`) are
-//! compiled into every test binary that declares `mod common;`. They take
-//! about 3 s in a debug build (0.5 s optimised); skip them in a run with
-//! `cargo test -- --skip common::`.
+//! The reference solutions the film tests compare with are the
+//! `pfric-references` crate (crates/references, a dev-dependency): one
+//! module per reference problem, self-tested once, in that crate.
 #![allow(dead_code)]
 
-pub mod numerics;
-pub mod references;
+pub mod film_cases;
+pub mod sweep_grid;

@@ -1,16 +1,12 @@
-//! Self-check of the film-solver reference solutions in `tests/common/`.
-//!
-//! Declaring `mod common;` compiles and runs the references' own unit tests
-//! (`common::numerics::tests`, `common::references::tests`: closed forms
-//! against quadrature, the finite-slider series against a 2-D finite-difference
-//! solution, the JFO references against an independent finite-volume
-//! active-set solver, ...). The test below pins the headline numbers the
-//! production-solver comparisons rely on and prints them
-//! (`cargo test --test references_selfcheck -- --nocapture`).
+//! The headline numbers of the references, pinned: the values the
+//! production-solver comparisons rely on, printed with
+//! `cargo test --release -p pfric-references -- --nocapture headline`. (Each
+//! reference module's own tests hold its solution against quadrature or an
+//! independent solver: closed forms against quadrature, the finite-slider
+//! series against a 2-D finite-difference solution, the JFO references
+//! against an independent finite-volume active-set solver, ...)
 
-mod common;
-
-use common::references::*;
+use crate::*;
 
 #[test]
 fn headline_reference_values() {
