@@ -3,7 +3,7 @@
 //! file, the key, the value and the accepted range.
 
 use std::fmt::Display;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::{anyhow, Result};
 
@@ -33,15 +33,6 @@ impl Checker<'_> {
         }
     }
 
-    /// `v > 0` and `v <= hi`, finite.
-    pub fn positive(&self, key: &str, v: f64, hi: f64) -> Result<f64> {
-        if v.is_finite() && v > 0.0 && v <= hi {
-            Ok(v)
-        } else {
-            Err(self.error(key, v, format_args!("must be positive, at most {hi}")))
-        }
-    }
-
     /// Integer `lo <= v <= hi`.
     pub fn count(&self, key: &str, v: usize, lo: usize, hi: usize) -> Result<usize> {
         if (lo..=hi).contains(&v) {
@@ -54,15 +45,5 @@ impl Checker<'_> {
     /// A key that must be present.
     pub fn required<T>(&self, key: &str, v: Option<T>, why: impl Display) -> Result<T> {
         v.ok_or_else(|| self.missing(key, why))
-    }
-
-    /// A path given in the file, taken relative to the file's folder.
-    pub fn relative_path(&self, p: &str) -> PathBuf {
-        let p = Path::new(p);
-        if p.is_absolute() {
-            p.to_path_buf()
-        } else {
-            self.file.parent().unwrap_or(Path::new(".")).join(p)
-        }
     }
 }

@@ -3,24 +3,27 @@
 //! and the Python package (crates/python) share, so both read a case, name
 //! a bad key and write summary.json the same way.
 
-pub mod case;
-pub mod compliance_io;
+// Public: what the binary (src/main.rs) and crates/python use.
 pub mod cycle;
 pub mod cycle_case;
 pub mod cycle_output;
 pub mod film;
-pub mod input;
 pub mod keys;
 pub mod oil;
-pub mod out_dir;
-pub mod plot;
+pub mod report;
+pub mod sweep;
+pub mod vtk;
+
+// The crate's own.
+mod case;
+mod compliance_io;
+mod input;
+mod out_dir;
+mod plot;
 #[cfg(test)]
 mod reader_props;
-pub mod report;
-pub mod slurm;
-pub mod sweep;
-pub mod sweep_plot;
-pub mod vtk;
+mod slurm;
+mod sweep_plot;
 
 /// Exit code of a command that finished but whose runs partly failed
 /// (`pfric sweep` without `--allow-failed-runs`).
