@@ -3,6 +3,7 @@
 //! and the Python package (crates/python) share, so both read a case, name
 //! a bad key and write summary.json the same way.
 
+pub mod calibrate;
 pub mod compliance_io;
 pub mod cycle;
 pub mod cycle_case;

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use pfric_cli::{cycle, film, oil, report, sweep, Exit, EXIT_ERROR};
+use pfric_cli::{calibrate, cycle, film, oil, report, sweep, Exit, EXIT_ERROR};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -35,6 +35,8 @@ enum Command {
     Sweep(sweep::SweepArgs),
     /// Tables and pictures of the validation report from sweep outputs (docs/validation.md).
     Report(report::ReportArgs),
+    /// Fit case keys to measurements through the sweep runner (docs/calibrate.md).
+    Calibrate(calibrate::CalibrateArgs),
 }
 
 fn main() -> ExitCode {
@@ -48,6 +50,7 @@ fn main() -> ExitCode {
         Command::Oil(args) => oil::run(args, &mut out),
         Command::Sweep(args) => sweep::run(args, &mut out),
         Command::Report(args) => report::run(args, &mut out),
+        Command::Calibrate(args) => calibrate::run(args, &mut out),
     };
     let _ = out.flush();
     match result {
