@@ -153,6 +153,65 @@ pub fn objective(residuals: &[Vec<f64>]) -> f64 {
 mod tests {
     use super::*;
 
+    fn run(work: f64, contact: f64) -> RunResult {
+        let header = ["ca_deg", "thrust_hydro_friction_n", "thrust_contact_friction_n", "thrust_friction_power_w"]
+            .iter()
+            .chain(&["thrust_min_gap_um", "antithrust_hydro_friction_n", "antithrust_contact_friction_n"])
+            .chain(&["antithrust_friction_power_w", "antithrust_min_gap_um"])
+            .map(|s| s.to_string())
+            .collect();
+        RunResult {
+            summary: serde_json::json!({"friction_work_j": work, "friction_work_contact_j": contact}),
+            header,
+            rows: vec![
+                vec![0.0, 1.0, 2.0, 10.0, 5.0, 3.0, 4.0, 20.0, 7.0],
+                vec![360.0, 2.0, 0.0, 1.0, 9.0, 0.0, 0.0, 1.0, 8.0],
+            ],
+        }
+    }
+
+    fn target(kind: TargetKind, sigma: f64) -> Target {
+        Target { name: "t".into(), kind, sigma, from_uncertainty: true }
+    }
+
+    /// A relation is met (residual 0) when run `above` exceeds run `below`
+    /// by the percent asked; short of it, the shortfall over sigma.
+    #[test]
+    fn relation_residual_is_the_shortfall() {
+        let rel = |pct| TargetKind::Relation {
+            figure: "friction_work_j".into(),
+            at_least_pct: pct,
+            above: vec![],
+            below: vec![],
+        };
+        let (a, b) = (run(11.0, 0.0), run(10.0, 0.0));
+        // 11 is 10 % above 10.
+        assert_eq!(residuals(&target(rel(5.0), 1.0), &[&a, &b]).unwrap(), vec![0.0]);
+        let r = residuals(&target(rel(25.0), 5.0), &[&a, &b]).unwrap();
+        assert!((r[0] - 3.0).abs() < 1e-12, "{r:?}");
+        // The contact share is contact over total work.
+        assert_eq!(figure(&run(8.0, 2.0), CONTACT_SHARE).unwrap(), 0.25);
+        let s = TargetKind::Summary { figure: CONTACT_SHARE.into(), value: 0.5, set: vec![] };
+        assert_eq!(residuals(&target(s, 0.125), &[&run(8.0, 2.0)]).unwrap(), vec![-2.0]);
+    }
+
+    /// Trace quantities sum both sides' friction (or take the smaller gap).
+    #[test]
+    fn trace_quantities_from_cycle_csv() {
+        let r = run(1.0, 0.0);
+        assert_eq!(trace(&r, "friction_force_n").unwrap(), vec![(0.0, 10.0), (360.0, 2.0)]);
+        assert_eq!(trace(&r, "friction_power_w").unwrap(), vec![(0.0, 30.0), (360.0, 2.0)]);
+        assert_eq!(trace(&r, "min_gap_um").unwrap(), vec![(0.0, 5.0), (360.0, 8.0)]);
+        let t = TargetKind::Trace {
+            file: "m.csv".into(),
+            quantity: "friction_force_n".into(),
+            points: vec![(180.0, 5.0)],
+            set: vec![],
+        };
+        // Model at 180 deg: 6 N, halfway between 10 and 2.
+        assert_eq!(residuals(&target(t, 0.5), &[&r]).unwrap(), vec![2.0]);
+    }
+
     /// Interpolation is linear between rows and wraps round the cycle.
     #[test]
     fn interpolation_wraps_the_cycle() {

@@ -298,6 +298,18 @@ pub fn calibrated_case(fit: &Fit, values: &[f64], dir: &Path, targets: &[String]
     for (p, x) in fit.parameters.iter().zip(values) {
         set_nested(&mut table, &p.key, toml::Value::Float(*x));
     }
+    // Its own name, so its runs do not write into the base case's out/<name>/.
+    set_nested(
+        &mut table,
+        "case.name",
+        toml::Value::String(format!(
+            "{}-calibrated",
+            base.text_opt("case.name").map_or_else(
+                || fit.base.file_stem().map_or("case".into(), |s| s.to_string_lossy().into_owned()),
+                String::from
+            )
+        )),
+    );
     let body = toml::to_string(&table)?;
     // The fit's [set] is not written in: it may switch a mode whose keys the
     // base case gives (a rigid skirt under a file with a wall thickness).

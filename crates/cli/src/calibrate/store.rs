@@ -232,7 +232,9 @@ impl Runner for StoreRunner {
             attempt.result.map(|r| (r, first)).map_err(|e| crate::cycle::error_chain(&e))
         });
         std::fs::create_dir_all(&self.runs_dir).map_err(|e| io(e.into()))?;
-        let staged = Staged::begin(&target, &format!("{}-{}", crate::out_dir::pid_tag(), run.id)).map_err(io)?;
+        // The hash tells concurrent runs apart; the pid tag lets a later
+        // calibration remove the stage of a killed one.
+        let staged = Staged::begin(&target, &crate::out_dir::pid_tag()).map_err(io)?;
         let dir = staged.path().to_path_buf();
         let mut extra = Map::new();
         extra.insert("overrides".into(), key.0.iter().map(|(k, v)| (k.clone(), Json::from(v.clone()))).collect());
