@@ -534,9 +534,8 @@ pub fn read(file: &Path, cli_sets: &[(String, String)]) -> Result<Fit> {
         bail!("{}: `fit.base` = {:?}: no such case file", file.display(), base.display().to_string());
     }
     // The base case with [set] must read: a bad key is named with its table.
-    keys::read(CASE_KEYS, &base, &case_sets)
+    let base_values = keys::read(CASE_KEYS, &base, &case_sets)
         .with_context(|| format!("{}: `[set]` (and --set) on the base case {}", file.display(), base.display()))?;
-    let base_values = keys::read(CASE_KEYS, &base, &case_sets)?;
 
     let entries = |name: &str, table: &mut toml::Table| -> Result<Vec<toml::Table>> {
         match table.remove(name) {
