@@ -609,7 +609,7 @@ fn parameter(
         bail!("{w}: `parameter.key` = {key:?}: only real-valued case keys can be fitted; this one is not");
     };
     let (min, max) = (v.real("parameter.min"), v.real("parameter.max"));
-    if !(min < max) {
+    if min >= max {
         bail!("{w}: `parameter.min` = {min} must be below `parameter.max` = {max}");
     }
     if min < kmin || max > kmax {

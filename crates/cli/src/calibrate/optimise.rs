@@ -31,11 +31,14 @@ pub struct Evaluation {
     pub objective: f64,
 }
 
+/// Hears of every evaluation (the history so far) and of the runs of a batch.
+pub type Progress<'a> = &'a mut dyn FnMut(&[Evaluation], Option<&pfric_sweep::Status>);
+
 /// The evaluator shared by the optimiser's calls.
 pub struct Evaluator<'a> {
     fit: &'a Fit,
     store: RefCell<&'a mut Store>,
-    progress: RefCell<&'a mut dyn FnMut(&[Evaluation], Option<&pfric_sweep::Status>)>,
+    progress: RefCell<Progress<'a>>,
     /// Every distinct point the optimiser asked for, in order.
     pub history: RefCell<Vec<Evaluation>>,
     seen: RefCell<HashMap<Vec<u64>, f64>>,
@@ -48,11 +51,7 @@ fn bits(u: &[f64]) -> Vec<u64> {
 impl<'a> Evaluator<'a> {
     /// An evaluator of `fit`'s points over `store`; `progress` hears of every
     /// finished run and evaluation.
-    pub fn new(
-        fit: &'a Fit,
-        store: &'a mut Store,
-        progress: &'a mut dyn FnMut(&[Evaluation], Option<&pfric_sweep::Status>),
-    ) -> Self {
+    pub fn new(fit: &'a Fit, store: &'a mut Store, progress: Progress<'a>) -> Self {
         Evaluator {
             fit,
             store: RefCell::new(store),
@@ -106,7 +105,7 @@ impl<'a> Evaluator<'a> {
         let todo: Vec<Vec<f64>> = {
             let seen = self.seen.borrow();
             let mut t: Vec<Vec<f64>> = clamped.iter().filter(|c| !seen.contains_key(&bits(c))).cloned().collect();
-            t.sort_by(|a, b| bits(a).cmp(&bits(b)));
+            t.sort_by_key(|a| bits(a));
             t.dedup();
             t
         };
@@ -197,6 +196,6 @@ impl CostFunction for Borrowed<'_, '_> {
         Self: argmin::core::SyncAlias,
     {
         let us: Vec<Vec<f64>> = params.iter().map(|p| p.borrow().clone()).collect();
-        Ok(self.0.costs(&us)?)
+        self.0.costs(&us)
     }
 }

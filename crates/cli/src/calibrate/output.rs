@@ -258,7 +258,7 @@ impl Report<'_> {
             let name = format!("history.{ext}");
             // Drawn beside its place and renamed: a picture is whole or absent.
             let tmp = self.dir.join(format!(".history.partial.{ext}"));
-            render(&[chart.clone()], &tmp, (900, 560))?;
+            render(std::slice::from_ref(&chart), &tmp, (900, 560))?;
             std::fs::rename(&tmp, self.dir.join(&name)).with_context(|| format!("cannot write {name}"))?;
             names.push(name);
         }
