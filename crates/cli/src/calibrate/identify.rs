@@ -8,54 +8,20 @@
 //! parameters with weight in it are named not identifiable, with the reason.
 
 /// Eigenvalues (ascending) and eigenvectors (columns) of a symmetric
-/// matrix, by cyclic Jacobi rotations (n is the number of parameters: a
-/// handful).
+/// matrix (faer's self-adjoint eigendecomposition; n is the number of
+/// parameters, a handful).
 pub fn symmetric_eigen(a: &[Vec<f64>]) -> (Vec<f64>, Vec<Vec<f64>>) {
     let n = a.len();
-    let mut a: Vec<Vec<f64>> = a.to_vec();
-    let mut v: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| f64::from(u8::from(i == j))).collect()).collect();
-    for _sweep in 0..100 {
-        let off: f64 = (0..n)
-            .flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j)))
-            .map(|(i, j)| a[i][j] * a[i][j])
-            .sum();
-        let scale: f64 = (0..n).map(|i| a[i][i] * a[i][i]).sum::<f64>().max(f64::MIN_POSITIVE);
-        if off <= 1e-30 * scale {
-            break;
+    let m = faer::Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (a[i][j] + a[j][i]));
+    match m.self_adjoint_eigen(faer::Side::Lower) {
+        Ok(evd) => {
+            let (s, u) = (evd.S().column_vector(), evd.U());
+            ((0..n).map(|k| s[k]).collect(), (0..n).map(|r| (0..n).map(|c| u[(r, c)]).collect()).collect())
         }
-        for p in 0..n {
-            for q in p + 1..n {
-                if a[p][q] == 0.0 {
-                    continue;
-                }
-                let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-                let t = if theta == 0.0 { 1.0 } else { t };
-                let c = 1.0 / (t * t + 1.0).sqrt();
-                let s = t * c;
-                for k in 0..n {
-                    let (akp, akq) = (a[k][p], a[k][q]);
-                    a[k][p] = c * akp - s * akq;
-                    a[k][q] = s * akp + c * akq;
-                }
-                for k in 0..n {
-                    let (apk, aqk) = (a[p][k], a[q][k]);
-                    a[p][k] = c * apk - s * aqk;
-                    a[q][k] = s * apk + c * aqk;
-                }
-                for row in v.iter_mut() {
-                    let (vkp, vkq) = (row[p], row[q]);
-                    row[p] = c * vkp - s * vkq;
-                    row[q] = s * vkp + c * vkq;
-                }
-            }
-        }
+        // Only a matrix with NaN or infinite entries has no decomposition:
+        // then nothing is pinned (zero eigenvalues: every direction weak).
+        Err(_) => (vec![0.0; n], (0..n).map(|r| (0..n).map(|c| f64::from(u8::from(r == c))).collect()).collect()),
     }
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&i, &j| a[i][i].total_cmp(&a[j][j]));
-    let values = order.iter().map(|&i| a[i][i]).collect();
-    let vectors = (0..n).map(|r| order.iter().map(|&c| v[r][c]).collect()).collect();
-    (values, vectors)
 }
 
 /// Eigenvalues of H below this fraction of the largest are its null space
@@ -173,7 +139,7 @@ mod tests {
         let id = analyse(&j, &names(2));
         assert!(id.not_identifiable.iter().all(Option::is_none), "{id:?}");
         let sd: Vec<f64> = id.sd_u.iter().map(|s| s.unwrap()).collect();
-        // Jacobi rotations converge to round-off: 1e-12 relative.
+        // The eigendecomposition is exact to round-off: 1e-12 relative.
         assert!((sd[0] - sigma * (5.0f64 / 6.0).sqrt()).abs() < 1e-12 * sd[0], "{sd:?}");
         assert!((sd[1] - sigma * 0.5f64.sqrt()).abs() < 1e-12 * sd[1], "{sd:?}");
         let rho = id.correlation[0][1].unwrap();
