@@ -40,6 +40,9 @@ mod cluster_cli;
 mod slurm_cli;
 mod sweep_cli;
 
+// `pfric calibrate`.
+mod calibrate_cli;
+
 // `pfric report` and the thesis's trends.
 mod thesis_report;
 mod thesis_trends;

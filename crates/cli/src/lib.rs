@@ -4,6 +4,7 @@
 //! a bad key and write summary.json the same way.
 
 // Public: what the binary (src/main.rs) and crates/python use.
+pub mod calibrate;
 pub mod cycle;
 pub mod cycle_case;
 pub mod cycle_output;
