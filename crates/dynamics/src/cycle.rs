@@ -1152,7 +1152,18 @@ impl<'a> SkirtOde<'a> {
                     }
                 }
                 None => {
-                    side.balance.oil_now = side.film.oil_volume;
+                    // The film starts holding what the supply brings, never
+                    // more: the steady solve at the start (at TDC the liner
+                    // is at rest) leaves the whole gap full, which for a
+                    // starved or dry skirt is oil created at t = 0.
+                    if let Some(supply) = self.case.film.oil_film {
+                        for (f, v) in side.accepted.fraction.iter_mut().zip(&side.accepted.volume) {
+                            if *v > 0.0 {
+                                *f = f.min(supply / v);
+                            }
+                        }
+                    }
+                    side.balance.oil_now = side.solver.oil_volume(&side.accepted.fraction);
                     side.balance.gap_volume = side.film.gap_volume;
                 }
             }

@@ -636,6 +636,25 @@ impl FilmSolver {
         }
     }
 
+    /// The oil in the film, m^3, if its nodes held the film fraction
+    /// `fraction` over the last solve's mean gaps: the film's
+    /// [`FilmSummary::oil_volume`] for another fraction (e.g. an initial
+    /// film limited by the supply).
+    pub fn oil_volume(&self, fraction: &[f64]) -> f64 {
+        let g = self.grid;
+        let mut oil = 0.0;
+        for j in 0..g.ny {
+            for i in 0..g.nx {
+                let k = g.index(i, j);
+                let u = self.unknown_of_node[k];
+                if g.canonical(i, j) == (i, j) && u != NONE && !self.sys.fixed[u] {
+                    oil += self.area[u] * fraction[k] * self.node_film[k].volume_height;
+                }
+            }
+        }
+        oil
+    }
+
     /// Drops the stored solution, so the next warm start is cold.
     pub fn forget_state(&mut self) {
         self.has_state = false;
