@@ -368,3 +368,41 @@ fn fe_compliance_file_reproduces_the_built_in_model() {
     assert!(((from_file - built_in) / built_in).abs() < 1e-6, "file {from_file} J vs built-in {built_in} J");
     assert!((rigid - built_in).abs() > 1e-3 * built_in, "the compliance must matter: rigid {rigid} J");
 }
+
+/// Issue 10's dry skirt, `--set oil.film_um=0`: the transient film holds no
+/// oil from the first step on (the start holds only what the supply brings),
+/// so the skirt carries its whole load on contact: hydrodynamic work below
+/// 0.1 % of the total and no film force in any row, on the rigid skirt and on
+/// the compliant one with the elastic squeeze (the default). One cycle on the
+/// 8 x 4 grid: without a film to damp it the piston rattles and does not
+/// become periodic, which does not matter for the count. The legacy
+/// quasi-steady film on the same dry skirt expels oil it does not hold
+/// wherever the gap closes (measured: 16 J of "hydrodynamic" work out of
+/// 17 J), so the check has teeth.
+#[test]
+fn a_dry_skirt_carries_its_whole_load_on_contact() {
+    let dir = tempfile::tempdir().unwrap();
+    let dry = ["--set", "oil.film_um=0", "--set", "solver.max_cycles=1"];
+    for (name, model) in [("rigid", "rigid"), ("compliant", "built-in")] {
+        let m = format!("compliance.model={model}");
+        let s = run_case(dir.path(), name, 8, &[&dry[..], &["--set", &m]].concat());
+        let (hydro, total) = (s["friction_work_hydro_j"].as_f64().unwrap(), s["friction_work_j"].as_f64().unwrap());
+        assert!(total > 1.0 && hydro <= 1e-3 * total, "{name}: hydrodynamic {hydro} J of {total} J");
+        let mut rows = csv::Reader::from_path(dir.path().join(name).join("cycle.csv")).unwrap();
+        let header = rows.headers().unwrap().clone();
+        let cols: Vec<usize> = ["thrust_hydro_force_n", "antithrust_hydro_force_n"]
+            .iter()
+            .map(|c| header.iter().position(|h| h == *c).unwrap())
+            .collect();
+        for row in rows.records() {
+            let row = row.unwrap();
+            for &c in &cols {
+                let f: f64 = row[c].parse().unwrap();
+                assert!(f.abs() < 1e-6, "{name}: film force {f} N at {} deg", &row[0]);
+            }
+        }
+    }
+    let legacy = ["--set", "compliance.model=rigid", "--set", "film.storage=quasi-steady"];
+    let s = run_case(dir.path(), "quasi-steady", 8, &[&dry[..], &legacy[..]].concat());
+    assert!(s["friction_work_hydro_j"].as_f64().unwrap() > 1.0, "{s}");
+}
