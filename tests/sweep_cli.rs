@@ -281,3 +281,15 @@ fn the_shipped_fig4_39_grid_is_valid() {
         assert!(text.contains(label), "{label}: {text}");
     }
 }
+
+/// The shipped robustness grid (issue 12) checks: 40 Latin-hypercube designs,
+/// every one valid, each setting all nine parameters.
+#[test]
+fn the_shipped_robustness_grid_is_valid() {
+    let g = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases/robustness.toml");
+    let text = ok(&pfric().arg("sweep").arg(&g).arg("--check").output().unwrap());
+    assert!(text.contains("latin-hypercube design") && text.contains("40 runs, every run valid"), "{text}");
+    let runs: Vec<&str> = text.lines().filter(|l| l.contains("clearance=")).collect();
+    assert_eq!(runs.len(), 40, "{text}");
+    assert!(runs.iter().all(|l| l.matches('=').count() == 9), "{text}");
+}

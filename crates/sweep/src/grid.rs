@@ -24,6 +24,11 @@ pub enum Design {
     FullFactorial,
     /// An explicit list of points (`[[point]]` tables).
     Points,
+    /// `grid.runs` designs drawn at random over the axes, seeded
+    /// (`grid.seed`): a Latin hypercube, so each axis's range is cut into
+    /// `runs` equal strata and every stratum holds exactly one run (a design
+    /// space covered evenly by few runs, e.g. a robustness grid).
+    LatinHypercube,
 }
 
 impl Design {
@@ -33,6 +38,7 @@ impl Design {
             Design::OneAtATime => "one-at-a-time",
             Design::FullFactorial => "full-factorial",
             Design::Points => "points",
+            Design::LatinHypercube => "latin-hypercube",
         }
     }
 }
@@ -81,6 +87,8 @@ struct GridToml {
     base: String,
     design: Design,
     max_runs: Option<usize>,
+    runs: Option<usize>,
+    seed: Option<u64>,
 }
 
 #[derive(Deserialize)]
@@ -101,7 +109,20 @@ struct AxisToml {
 #[derive(Debug, Clone, PartialEq)]
 enum AxisValues {
     List(Vec<Value>),
-    Range { from: f64, to: f64, steps: usize, spacing: Spacing, whole: bool },
+    Range {
+        from: f64,
+        to: f64,
+        steps: usize,
+        spacing: Spacing,
+        whole: bool,
+    },
+    /// A Latin-hypercube axis's interval, sampled rather than stepped.
+    Interval {
+        from: f64,
+        to: f64,
+        spacing: Spacing,
+        whole: bool,
+    },
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -132,6 +153,8 @@ pub struct Grid {
     pub fixed: Vec<(String, Value)>,
     axes: Vec<AxisDef>,
     points: Vec<Vec<(String, Value)>>,
+    /// Latin hypercube: the number of runs and the seed.
+    sample: Option<(usize, u64)>,
 }
 
 /// An axis as expanded: its values in the case file's units.
@@ -248,6 +271,28 @@ impl Grid {
         if max_runs == 0 {
             return Err(invalid("`grid.max_runs` = 0: must be at least 1".into()));
         }
+        let latin = raw.grid.design == Design::LatinHypercube;
+        let sample = match (latin, raw.grid.runs, raw.grid.seed) {
+            (true, Some(0), _) => return Err(invalid("`grid.runs` = 0: must be at least 1".into())),
+            (true, Some(runs), Some(seed)) => Some((runs, seed)),
+            (true, None, _) => {
+                return Err(invalid("`design = \"latin-hypercube\"` needs `grid.runs`, the number of designs".into()))
+            }
+            (true, _, None) => {
+                return Err(invalid(
+                    "`design = \"latin-hypercube\"` needs `grid.seed` (a whole number), so the grid draws the \
+                     same designs every time"
+                        .into(),
+                ))
+            }
+            (false, None, None) => None,
+            (false, _, _) => {
+                return Err(invalid(format!(
+                    "`grid.runs` and `grid.seed` belong to `design = \"latin-hypercube\"`, not `{}`",
+                    raw.grid.design.name()
+                )))
+            }
+        };
         let mut fixed = Vec::new();
         flatten("", &raw.set, &mut fixed);
         for (k, v) in &fixed {
@@ -279,6 +324,25 @@ impl Grid {
                         return Err(at("`spacing` applies to `from`/`to`/`steps` only".into()));
                     }
                     AxisValues::List(list.clone())
+                }
+                (None, Some(from), Some(to), None) if latin => {
+                    let (Some(f), Some(t)) = (number(from), number(to)) else {
+                        return Err(at(format!("`from` = {from}, `to` = {to}: must be numbers")));
+                    };
+                    if !(f.is_finite() && t.is_finite() && f < t) {
+                        return Err(at(format!("`from` = {f}, `to` = {t}: must be finite with `from` < `to`")));
+                    }
+                    let spacing = a.spacing.unwrap_or_default();
+                    if spacing == Spacing::Log && f <= 0.0 {
+                        return Err(at(format!("`spacing = \"log\"` needs `from` > 0 (got {f})")));
+                    }
+                    let whole = matches!((from, to), (Value::Integer(_), Value::Integer(_))) && !a.percent_of_base;
+                    AxisValues::Interval { from: f, to: t, spacing, whole }
+                }
+                (_, _, _, Some(_)) if latin => {
+                    return Err(at("`steps` does not apply to a latin-hypercube axis, which is sampled over \
+                                   `from`..`to`: give `from` and `to` only (or `values` to choose among)"
+                        .into()))
                 }
                 (None, Some(from), Some(to), Some(steps)) => {
                     let (Some(f), Some(t)) = (number(from), number(to)) else {
@@ -313,7 +377,7 @@ impl Grid {
             if a.percent_of_base {
                 let nums = match &values {
                     AxisValues::List(l) => l.iter().all(|v| number(v).is_some()),
-                    AxisValues::Range { .. } => true,
+                    AxisValues::Range { .. } | AxisValues::Interval { .. } => true,
                 };
                 if !nums {
                     return Err(at("`percent_of_base = true` needs numeric percentages".into()));
@@ -361,7 +425,17 @@ impl Grid {
                 }
             }
         }
-        Ok(Grid { file: file.to_path_buf(), name, base, design: raw.grid.design, max_runs, fixed, axes, points })
+        Ok(Grid {
+            file: file.to_path_buf(),
+            name,
+            base,
+            design: raw.grid.design,
+            max_runs,
+            fixed,
+            axes,
+            points,
+            sample,
+        })
     }
 
     /// Number of runs the grid expands to (saturating).
@@ -369,11 +443,13 @@ impl Grid {
         let len = |a: &AxisDef| match &a.values {
             AxisValues::List(l) => l.len(),
             AxisValues::Range { steps, .. } => *steps,
+            AxisValues::Interval { .. } => 1,
         };
         match self.design {
             Design::OneAtATime => self.axes.iter().map(len).fold(1usize, |n, l| n.saturating_add(l)),
             Design::FullFactorial => self.axes.iter().map(len).fold(1usize, |n, l| n.saturating_mul(l)),
             Design::Points => self.points.len(),
+            Design::LatinHypercube => self.sample.map_or(0, |(runs, _)| runs),
         }
     }
 
@@ -415,6 +491,17 @@ impl Grid {
                             });
                         }
                     }
+                }
+            }
+            Design::LatinHypercube => {
+                let (runs, seed) = self.sample.expect("a latin-hypercube grid has runs and a seed");
+                let mut draw = SplitMix64(seed);
+                for (i, a) in self.axes.iter().enumerate() {
+                    let place = format!("axis {} key", i + 1);
+                    let base = base_of(&a.key, &place)?;
+                    let sampled =
+                        AxisDef { values: AxisValues::List(latin_column(&a.values, runs, &mut draw)), ..a.clone() };
+                    axes.push(expand_axis(&sampled, base).map_err(|m| invalid(format!("{place} `{}`: {m}", a.key)))?);
                 }
             }
             _ => {
@@ -476,6 +563,12 @@ impl Grid {
                         idx[a] = 0;
                     }
                     break;
+                }
+            }
+            Design::LatinHypercube => {
+                // Run i takes the i-th sample of every axis.
+                for i in 0..total {
+                    push(None, None, axes.iter().enumerate().map(|(a, axis)| (a, axis.values[i].clone())).collect());
                 }
             }
             Design::Points => {
@@ -541,6 +634,7 @@ fn expand_axis(a: &AxisDef, base: Option<Value>) -> Result<Axis, String> {
                 }
             })
             .collect(),
+        AxisValues::Interval { .. } => unreachable!("a latin-hypercube axis is sampled before it is expanded"),
     };
     if !a.percent_of_base {
         return Ok(Axis { key: a.key.clone(), label: a.label.clone(), values: raw, percents_of_base: None, base });
@@ -564,6 +658,77 @@ fn expand_axis(a: &AxisDef, base: Option<Value>) -> Result<Axis, String> {
     let percents: Vec<f64> = raw.iter().map(|v| number(v).expect("checked numeric")).collect();
     let values = percents.iter().map(|p| Value::Float(tidy(b * p / 100.0))).collect();
     Ok(Axis { key: a.key.clone(), label: a.label.clone(), values, percents_of_base: Some(percents), base })
+}
+
+/// The `runs` samples of one Latin-hypercube axis, in run order: a random
+/// permutation of the axis's `runs` equal strata, and a uniform point inside
+/// each (an interval's value there; for a list, the entry that position falls
+/// on, so each entry gets its share of the runs).
+fn latin_column(values: &AxisValues, runs: usize, draw: &mut SplitMix64) -> Vec<Value> {
+    // Fisher-Yates over the strata, then one jitter per run.
+    let mut strata: Vec<usize> = (0..runs).collect();
+    for i in (1..runs).rev() {
+        strata.swap(i, draw.below(i + 1));
+    }
+    strata
+        .into_iter()
+        .map(|stratum| {
+            let u = (stratum as f64 + draw.unit()) / runs as f64;
+            match values {
+                AxisValues::Interval { from, to, spacing, whole } => {
+                    let at = |u: f64| match spacing {
+                        Spacing::Linear => from + (to - from) * u,
+                        Spacing::Log => from * (to / from).powf(u),
+                    };
+                    let x = at(u);
+                    if *whole {
+                        return Value::Integer(x.round() as i64);
+                    }
+                    // Four significant digits of the range (a readable
+                    // table), kept inside the run's stratum.
+                    let q = 10f64.powf((to - from).log10().floor() - 3.0);
+                    let (lo, hi) = (at(stratum as f64 / runs as f64), at((stratum + 1) as f64 / runs as f64));
+                    let mut r = (x / q).round() * q;
+                    if r < lo {
+                        r = (lo / q).ceil() * q;
+                    }
+                    if r >= hi {
+                        r = ((hi / q).ceil() - 1.0) * q;
+                    }
+                    Value::Float(tidy(if (lo..hi).contains(&r) { r } else { x }))
+                }
+                AxisValues::List(list) => list[((u * list.len() as f64) as usize).min(list.len() - 1)].clone(),
+                AxisValues::Range { .. } => unreachable!("a latin-hypercube axis has no steps"),
+            }
+        })
+        .collect()
+}
+
+/// SplitMix64 (Steele, Lea and Flood 2014), the seeded stream of the Latin
+/// hypercube. Written here rather than taken from a crate because a grid's
+/// run list must never change: `--resume`, shards and `sweep merge` match
+/// runs by id, so the draw must not move with a dependency's upgrade.
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1), from the top 53 bits.
+    fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform in 0..n for 1 <= n < 2^32 (multiply-shift; its bias, below
+    /// n / 2^32, is nothing against a grid's few hundred runs).
+    fn below(&mut self, n: usize) -> usize {
+        (((self.next() >> 32) * n as u64) >> 32) as usize
+    }
 }
 
 impl Plan {
@@ -794,5 +959,95 @@ mod tests {
                 assert!(seen.iter().all(|&c| c == 1), "n = {n}, runs = {runs}: {seen:?}");
             }
         }
+    }
+
+    const LATIN: &str = "[grid]\nbase = \"base.toml\"\ndesign = \"latin-hypercube\"\n";
+
+    fn latin(runs: usize, seed: u64) -> Plan {
+        plan(&format!(
+            "{LATIN}runs = {runs}\nseed = {seed}\n\
+             [[axis]]\nkey = \"a.x\"\nfrom = 0.0\nto = 100.0\n\
+             [[axis]]\nkey = \"a.n\"\nfrom = 1\nto = 50\n\
+             [[axis]]\nkey = \"a.y\"\nfrom = 50.0\nto = 150.0\npercent_of_base = true\n\
+             [[axis]]\nkey = \"b.oil\"\nvalues = [\"SAE-20\", \"SAE-30\", \"SAE-40\", \"SAE-50\"]\n"
+        ))
+        .unwrap()
+    }
+
+    fn column(p: &Plan, axis: usize) -> Vec<f64> {
+        p.runs.iter().map(|r| number(r.values[axis].as_ref().unwrap()).unwrap()).collect()
+    }
+
+    /// The defining property of a Latin hypercube: with n runs, each axis's
+    /// range cut into n equal strata holds exactly one run in each stratum
+    /// (checked by counting, independently of how the draw is made); a list
+    /// axis gives each entry n / entries runs; whole-number ends give whole
+    /// numbers; a percent axis scales the base (2.0) by 50-150 %.
+    #[test]
+    fn latin_hypercube_puts_one_run_in_every_stratum() {
+        let n = 40;
+        let p = latin(n, 7);
+        assert_eq!(p.runs.len(), n);
+        assert_eq!(p.design, Design::LatinHypercube);
+        let x = column(&p, 0);
+        // Four significant digits of the range: 100 -> steps of 0.1.
+        assert!(x.iter().all(|v| (v * 10.0 - (v * 10.0).round()).abs() < 1e-9), "{x:?}");
+        let mut strata = vec![0; n];
+        for v in &x {
+            assert!((0.0..100.0).contains(v), "{v}");
+            strata[(v / 100.0 * n as f64) as usize] += 1;
+        }
+        assert!(strata.iter().all(|&c| c == 1), "{strata:?}");
+        let y = column(&p, 2);
+        let mut strata = vec![0; n];
+        for v in &y {
+            assert!((1.0..3.0).contains(v), "{v}");
+            strata[((v - 1.0) / 2.0 * n as f64) as usize] += 1;
+        }
+        assert!(strata.iter().all(|&c| c == 1), "{strata:?}");
+        assert!(p.runs.iter().all(|r| matches!(r.values[1], Some(Value::Integer(1..=50)))));
+        for oil in ["SAE-20", "SAE-30", "SAE-40", "SAE-50"] {
+            let count = p.runs.iter().filter(|r| r.values[3] == Some(Value::String(oil.into()))).count();
+            assert_eq!(count, n / 4, "{oil}");
+        }
+        // Every run sets every axis, and says so in its label.
+        assert!(p.runs.iter().all(|r| r.overrides.len() == 4 && r.label.contains("b.oil=")));
+    }
+
+    /// The seed fixes the designs (a grid's run ids must mean the same runs
+    /// on every machine and after --resume); another seed draws others; the
+    /// axes are drawn independently, so two axes are not the same permutation.
+    #[test]
+    fn latin_hypercube_is_fixed_by_its_seed() {
+        let (a, b, c) = (latin(40, 7), latin(40, 7), latin(40, 8));
+        assert_eq!(a.runs, b.runs);
+        assert_ne!(column(&a, 0), column(&c, 0));
+        let rank = |v: &[f64]| {
+            let mut idx: Vec<usize> = (0..v.len()).collect();
+            idx.sort_by(|&i, &j| v[i].total_cmp(&v[j]));
+            idx
+        };
+        assert_ne!(rank(&column(&a, 0)), rank(&column(&a, 2)));
+        // SplitMix64's published first output for seed 0 (the reference
+        // implementation, Vigna's splitmix64.c): the stream is the standard one.
+        assert_eq!(SplitMix64(0).next(), 0xe220_a839_7b1d_cdaf);
+    }
+
+    #[test]
+    fn latin_hypercube_input_errors_say_what_to_write() {
+        let axis = "[[axis]]\nkey = \"a.x\"\nfrom = 0.0\nto = 100.0\n";
+        let e = |t: &str| grid(t).unwrap_err().to_string();
+        assert!(e(&format!("{LATIN}seed = 1\n{axis}")).contains("needs `grid.runs`"));
+        assert!(e(&format!("{LATIN}runs = 10\n{axis}")).contains("needs `grid.seed`"));
+        assert!(e(&format!("{LATIN}runs = 0\nseed = 1\n{axis}")).contains("`grid.runs` = 0"));
+        let stepped = format!("{LATIN}runs = 10\nseed = 1\n{axis}steps = 4\n");
+        assert!(e(&stepped).contains("`steps` does not apply"), "{}", e(&stepped));
+        let reversed = format!("{LATIN}runs = 10\nseed = 1\n[[axis]]\nkey = \"a.x\"\nfrom = 5.0\nto = 1.0\n");
+        assert!(e(&reversed).contains("`from` < `to`"));
+        let other = format!("{HEAD}design = \"one-at-a-time\"\nruns = 10\n{axis}steps = 3\n");
+        assert!(e(&other).contains("belong to `design = \"latin-hypercube\"`"), "{}", e(&other));
+        // A sample outside a key's accepted range is refused before any run.
+        let wide = format!("{LATIN}runs = 10\nseed = 1\n[[axis]]\nkey = \"a.x\"\nfrom = 50.0\nto = 500.0\n");
+        assert!(plan(&wide).unwrap_err().to_string().contains("accepted range 0 to 100"));
     }
 }
