@@ -173,7 +173,8 @@ impl<'a> SkirtOde<'a> {
     /// Takes `(t, y)` as the integrator's accepted point: the film's oil
     /// content and the elastic deformation there become the start of the
     /// next step, and the step enters the balances. Before the first step
-    /// the film is the steady one at `y` (quasi-steady squeeze).
+    /// the film is the steady one at `y` (quasi-steady squeeze), holding no
+    /// more than the supply brings.
     pub(crate) fn accept(&mut self, t: f64, y: &[f64]) -> Result<(), DynamicsError> {
         let mut dydt = [0.0; NSTATE];
         let dt = self.accepted.map(|a| t - a.t);
@@ -193,7 +194,18 @@ impl<'a> SkirtOde<'a> {
                     }
                 }
                 None => {
-                    side.balance.oil_now = side.film.oil_volume;
+                    // The film starts holding what the supply brings, never
+                    // more: the steady solve at the start (at TDC the liner
+                    // is at rest) leaves the whole gap full, which for a
+                    // starved or dry skirt is oil created at t = 0.
+                    if let Some(supply) = self.case.film.oil_film {
+                        for (f, v) in side.accepted.fraction.iter_mut().zip(&side.accepted.volume) {
+                            if *v > 0.0 {
+                                *f = f.min(supply / v);
+                            }
+                        }
+                    }
+                    side.balance.oil_now = side.solver.oil_volume(&side.accepted.fraction);
                     side.balance.gap_volume = side.film.gap_volume;
                 }
             }
