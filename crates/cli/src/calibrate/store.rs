@@ -226,8 +226,7 @@ impl Runner for StoreRunner {
         let values = keys::read(KEYS, &self.base, &key.0).map_err(|e| format!("{e:#}"));
         let outcome = values.and_then(|values| {
             let case = build(&values).map_err(|e| format!("{e:#}"))?;
-            let attempt =
-                crate::cycle::run_case(&self.base, &key.0, values, case, &mut Silent).map_err(|e| format!("{e:#}"))?;
+            let attempt = crate::cycle::run_case(values, case, &mut Silent);
             let first = attempt.first_attempt_json();
             attempt.result.map(|r| (r, first)).map_err(|e| crate::cycle::error_chain(&e))
         });
