@@ -4,7 +4,7 @@
 //! (the `pfric_cli` library: the case-key registry, `--set`, the film file,
 //! the oil library), so a bad key raises with the CLI's message, naming the
 //! file (or the case dict), the key and the accepted range. The runs release
-//! the GIL; a cycle asks Python for pending signals after every output row
+//! the GIL; a cycle asks Python for pending signals at output rows, every 50 ms
 //! (its observer's `keep_going`), so Ctrl-C stops it there and raises
 //! `KeyboardInterrupt`. The Python half (`python/pfric/__init__.py`) turns
 //! the plain dicts and arrays returned here into the result objects.
@@ -106,9 +106,23 @@ fn relabel(text: String, dict: &Option<DictCase>) -> String {
     }
 }
 
-/// The cycle's observer: asks Python for signals after every row.
+/// The cycle's observer: asks Python for signals at an output row, at most
+/// every [`SIGNAL_CHECK_INTERVAL`].
 struct Interruptible {
     interrupt: Option<PyErr>,
+    last_check: Instant,
+}
+
+/// How often a run takes the GIL to look for Ctrl-C. Taking it at every row
+/// (thousands a second on a coarse grid) starves Python's other threads of
+/// it: a `threading.Timer` that sends the signal, or a user's own worker,
+/// would wait for the run to end.
+const SIGNAL_CHECK_INTERVAL: std::time::Duration = std::time::Duration::from_millis(50);
+
+impl Interruptible {
+    fn new() -> Self {
+        Self { interrupt: None, last_check: Instant::now() }
+    }
 }
 
 impl CycleObserver for Interruptible {
@@ -116,6 +130,10 @@ impl CycleObserver for Interruptible {
         if self.interrupt.is_some() {
             return false;
         }
+        if self.last_check.elapsed() < SIGNAL_CHECK_INTERVAL {
+            return true;
+        }
+        self.last_check = Instant::now();
         if let Err(e) = Python::attach(|py| py.check_signals()) {
             self.interrupt = Some(e);
             return false;
@@ -251,7 +269,7 @@ fn cycle<'py>(
         (None, Some(d)) => d.file.clone(),
         (None, None) => unreachable!("checked above"),
     };
-    let mut observer = Interruptible { interrupt: None };
+    let mut observer = Interruptible::new();
     let outcome = py.detach(|| {
         // One run per call; the film solver may use every core.
         run_cycle(&file, &dict, &sets, &snapshots, vtk.as_deref(), &mut observer)
