@@ -149,14 +149,21 @@ def test_the_error_is_the_clis(tmp_path):
 
 def test_ctrl_c_stops_a_run_and_raises_keyboard_interrupt():
     """A SIGINT half a second into a run (of at least 7 s) interrupts it at
-    the next output row: the call raises KeyboardInterrupt within a second."""
+    the next output row: the call raises KeyboardInterrupt within a second.
+    Python's own handler is installed for the test: a process started in the
+    background by a non-interactive shell inherits SIGINT ignored, and Python
+    then installs none, so Ctrl-C could not reach it at all."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
     t0 = time.monotonic()
     timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        pfric.cycle(CASE, set=COARSE)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            pfric.cycle(CASE, set=COARSE)
+    finally:
+        timer.join()
+        signal.signal(signal.SIGINT, previous)
     elapsed = time.monotonic() - t0
-    timer.join()
     assert elapsed < 1.5, elapsed
     # The interpreter is fine afterwards: the next run completes.
     assert pfric.cycle(CASE, set=COARSE).summary["status"] == "ok"
