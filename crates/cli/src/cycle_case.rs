@@ -20,7 +20,6 @@ use pfric_dynamics::skirt::Side;
 use pfric_dynamics::skirt::{Profile, SkirtGeometry};
 use pfric_dynamics::DynamicsError;
 use pfric_reynolds::waviness::WaveProfile;
-use pfric_reynolds::Cavitation;
 
 use crate::compliance_io::{
     check_compliance, combine, matrix_unit_line, parse_compliance_csv, parse_dense_matrix, parse_matrix_market,
@@ -429,12 +428,8 @@ pub fn build(v: &Values) -> Result<CycleCase> {
         ovality: v.real("skirt.ovality_um") * v.real("skirt.ovality_percent"),
     };
     skirt.validate().map_err(|e| err("skirt", &e))?;
-    let cavitation = match v.text("film.cavitation") {
-        "jfo" => Cavitation::Jfo,
-        "reynolds" => Cavitation::Reynolds,
-        "half-sommerfeld" => Cavitation::HalfSommerfeld,
-        _ => Cavitation::None,
-    };
+    let cavitation = crate::case::cavitation(v.text("film.cavitation"))
+        .expect("film.cavitation is a registry choice among the cavitation models' names");
     let film = FilmSettings {
         axial_nodes: v.int("film.axial_nodes") as usize,
         circumferential_nodes: v.int("film.circumferential_nodes") as usize,

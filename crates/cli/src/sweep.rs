@@ -438,18 +438,7 @@ pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<()> {
         Some(s) => Shard::parse(s).map_err(anyhow::Error::msg)?,
         None => Shard::ALL,
     };
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let jobs = match args.jobs {
-        Some(0) => bail!("--jobs 0: at least one job is needed"),
-        Some(n) if n > cores => {
-            // Each run takes a core: more jobs than cores only share them
-            // (and thousands of threads stall the machine).
-            eprintln!("note: --jobs {n}: running {cores} at a time, one per core of this machine");
-            cores
-        }
-        Some(n) => n,
-        None => cores,
-    };
+    let jobs = local_jobs(args.jobs)?;
     let grid = Grid::read(grid_path)?;
     let keys = EngineKeys::new(&grid.base).with_context(|| format!("{}: the base case", grid_path.display()))?;
     let plan = grid.plan(&keys)?;
@@ -604,5 +593,22 @@ mod tests {
         for v in [Value::Float(0.1), Value::Float(20.0), Value::Integer(6), Value::String("SAE-20".into())] {
             assert_eq!(keys::parse_set_value(&set_text(&v)), v);
         }
+    }
+}
+
+/// The runs at a time of a local `--jobs` (sweep and calibrate): all cores
+/// by default, and never more than the cores, since each run takes a core
+/// (more jobs would only share them, and thousands of threads stall the
+/// machine).
+pub(crate) fn local_jobs(requested: Option<usize>) -> Result<usize> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    match requested {
+        Some(0) => bail!("--jobs 0: at least one job is needed"),
+        Some(n) if n > cores => {
+            eprintln!("note: --jobs {n}: running {cores} at a time, one per core of this machine");
+            Ok(cores)
+        }
+        Some(n) => Ok(n),
+        None => Ok(cores),
     }
 }

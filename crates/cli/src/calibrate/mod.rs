@@ -128,16 +128,7 @@ pub fn run(args: &CalibrateArgs, out: &mut dyn Write) -> Result<()> {
     let fit_path = args.fit.as_ref().context("a FIT.toml is required")?;
     let sets = crate::cycle::parse_sets(&args.set)?;
     let fit = fit_file::read(fit_path, &sets)?;
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let jobs = match args.jobs {
-        Some(0) => bail!("--jobs 0: at least one job is needed"),
-        Some(n) if n > cores => {
-            eprintln!("note: --jobs {n}: running {cores} at a time, one per core of this machine");
-            cores
-        }
-        Some(n) => n,
-        None => cores,
-    };
+    let jobs = crate::sweep::local_jobs(args.jobs)?;
     let stem = fit_path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "fit".into());
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("calibrate-{stem}")));
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
