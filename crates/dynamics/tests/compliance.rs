@@ -1,5 +1,6 @@
 //! Verification of the skirt compliance against closed-form elastic solutions,
-//! and of the FE interpolation, reciprocity and the modal form.
+//! and of the FE interpolation and reciprocity (the modal form's test is in
+//! src/compliance/modal.rs, as the modal form is compiled for tests only).
 //!
 //! Each acceptance test states its tolerance and prints the errors over a grid
 //! sequence with the observed convergence order `log2(e_coarse / e_fine)`
@@ -235,8 +236,7 @@ fn skirt_grid(nx: usize, ny: usize) -> SkirtGrid {
 
 /// Maxwell-Betti: the deflection at node a under a unit force at node b equals
 /// the deflection at b under a unit force at a (raw solves, before any
-/// symmetrisation), to 1e-10; C = G diag(A) matches a direct solve; G is
-/// positive definite on the unconstrained nodes.
+/// symmetrisation), to 1e-10; C = G diag(A) matches a direct solve.
 #[test]
 fn e_reciprocity_symmetry_positive_definite() {
     let g = skirt_grid(13, 9);
@@ -268,12 +268,8 @@ fn e_reciprocity_symmetry_positive_definite() {
     for j in 0..g.ny {
         assert_eq!(c.diagonal()[g.index(0, j)], 0.0);
     }
-    let free_nodes = (1..g.nx).count() * (g.ny - 2);
-    let modes = c.modes().unwrap();
-    let lam = modes.eigenvalues();
-    let positive = lam.iter().filter(|&&l| l > 1e-9 * lam[0]).count();
-    assert_eq!(positive, free_nodes);
-    assert!(lam.iter().all(|&l| l > -1e-12 * lam[0]));
+    // G positive definite on the free nodes: src/compliance/modal.rs
+    // (`positive_definite_on_free_nodes`), where the eigen-decomposition lives.
 }
 
 #[test]
@@ -285,82 +281,6 @@ fn unsupported_structure_is_an_error() {
     // With the hoop foundation a free panel is held.
     let held = PlateOnFoundation { foundation_pa_per_m: 1e10, ..plate };
     assert!(held.compliance(&g).is_ok());
-}
-
-// --- 4. reduced (modal) form --------------------------------------------------
-
-#[test]
-fn reduced_form_error_is_measured_and_converges() {
-    let g = skirt_grid(20, 12);
-    let c = SkirtShell::aluminium(0.076, 0.005).compliance(&g).unwrap();
-    let n = g.len();
-    let full = c.modes().unwrap();
-    let a = g.nodal_areas();
-    // Direct Frobenius error of the energy form S = A^1/2 G A^1/2.
-    let s_of = |col: &dyn Fn(usize, &mut [f64])| -> Vec<f64> {
-        let mut s = vec![0.0; n * n];
-        let mut e = vec![0.0; n];
-        let mut out = vec![0.0; n];
-        for j in 0..n {
-            e.fill(0.0);
-            e[j] = 1.0 / a[j].sqrt(); // p = A^-1/2 e_j
-            col(j, &mut out);
-            let _ = &e;
-            for i in 0..n {
-                s[i * n + j] = a[i].sqrt() * out[i];
-            }
-        }
-        s
-    };
-    let s_full = s_of(&|j, out| {
-        let mut p = vec![0.0; n];
-        p[j] = 1.0 / a[j].sqrt();
-        c.apply(&p, out).unwrap();
-    });
-    let norm: f64 = s_full.iter().map(|v| v * v).sum::<f64>().sqrt();
-    let p_uniform = uniform(n, 1e6);
-    let mut last = f64::INFINITY;
-    for k in [5, 10, 20, 40, 80] {
-        let red = full.clone().truncate(k);
-        let s_k = s_of(&|j, out| {
-            let mut p = vec![0.0; n];
-            p[j] = 1.0 / a[j].sqrt();
-            red.apply(&p, out).unwrap();
-        });
-        let direct: f64 = s_full.iter().zip(&s_k).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt() / norm;
-        let fro = red.frobenius_error(&c).unwrap();
-        let est = red.frobenius_error_estimate();
-        let dh_err = red.max_relative_error(&c, &p_uniform).unwrap();
-        println!(
-            "modal k = {k:3}: Frobenius {fro:.3e} (test's direct {direct:.3e}, eigenvalue estimate {est:.3e}), \
-             uniform 1 MPa max dh error {dh_err:.3e}"
-        );
-        assert!((direct - fro).abs() < 1e-9 * fro + 1e-12, "{direct} vs {fro}");
-        assert!((est - fro).abs() < 0.01 * fro, "{est} vs {fro}");
-        assert!(fro < last);
-        last = fro;
-        if k == 40 {
-            assert!(dh_err < 0.02, "{dh_err}");
-        }
-    }
-    // All modes: the full matrix back.
-    let all = c.reduced(n).unwrap();
-    let full_err = all.frobenius_error(&c).unwrap();
-    println!(
-        "all {n} modes: Frobenius error {full_err:.3e}, dh {:.3e}, rank {}",
-        all.max_relative_error(&c, &p_uniform).unwrap(),
-        all.rank()
-    );
-    assert!(full_err < 1e-10, "{full_err}");
-    assert!(all.max_relative_error(&c, &p_uniform).unwrap() < 1e-10);
-    // C phi = lambda phi.
-    let mut cphi = vec![0.0; n];
-    c.apply(full.mode(0), &mut cphi).unwrap();
-    let l0 = full.eigenvalues()[0];
-    let scale = full.mode(0).iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    for (x, phi) in cphi.iter().zip(full.mode(0)) {
-        assert!((x - l0 * phi).abs() < 1e-9 * l0 * scale);
-    }
 }
 
 // --- 2. FE compliance interpolated onto the grid ------------------------------
