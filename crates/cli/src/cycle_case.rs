@@ -574,7 +574,7 @@ pub fn build(v: &Values) -> Result<CycleCase> {
     };
     options.validate().map_err(|e| match e {
         DynamicsError::InvalidInput { key, reason } => anyhow::anyhow!("{}: `{key}` = {reason}", v.source_of(key)),
-        e => anyhow::anyhow!("{file}: {e}"),
+        e => anyhow::Error::new(e).context(file.to_string()),
     })?;
     let name = v.text_opt("case.name").map(str::to_string).unwrap_or_else(|| {
         v.file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "case".into())
@@ -641,7 +641,7 @@ pub fn build(v: &Values) -> Result<CycleCase> {
         },
         DynamicsError::Compliance { side: None, source } => err("compliance", &source),
         DynamicsError::ContactLaw(source) => err("contact", &source),
-        e => anyhow::anyhow!("{file}: {e}"),
+        e => anyhow::Error::new(e).context(file.to_string()),
     })?;
     Ok(CycleCase { engine, options, name })
 }

@@ -1,10 +1,22 @@
 //! The crate's top-level error: everything a cycle can fail with, each
 //! lower-level error kept as its source.
+//!
+//! One variant per layer that can fail under it (the slider crank, the gas
+//! pressure, the oil and liner models, the film and contact crates), so a
+//! caller matches on a variant instead of parsing text or downcasting. The
+//! layer variants name the case key in their own text and leave the cause to
+//! [`std::error::Error::source`]: the CLI prints the chain (`outer: cause`),
+//! which reads as the one line it printed when the cause was a string.
 
 use pfric_contact::ContactError;
+use pfric_reynolds::flow_factors::FlowFactorError;
+use pfric_reynolds::waviness::WavinessError;
 use pfric_reynolds::FilmError;
 
 use crate::compliance::{ComplianceError, MAX_DENSE_NODES};
+use crate::gas::GasError;
+use crate::kinematics::KinematicsError;
+use crate::lubricant::LubricantError;
 use crate::skirt::Side;
 
 /// An error of the piston dynamics.
@@ -17,6 +29,45 @@ pub enum DynamicsError {
         key: &'static str,
         /// What is wrong and what is accepted.
         reason: String,
+    },
+    /// The slider crank rejected a crank angle or speed (the `engine` keys).
+    #[error("invalid input `engine`")]
+    Kinematics(#[from] KinematicsError),
+    /// The cylinder pressure could not be evaluated (the `gas` keys).
+    #[error("invalid input `gas`")]
+    Gas(#[from] GasError),
+    /// The oil's viscosity or the liner's temperature rejected a value.
+    #[error("invalid input `{key}`")]
+    Lubricant {
+        /// The case section whose model failed (`oil`, `liner`, `thermal`).
+        key: &'static str,
+        /// The lubricant model's error.
+        #[source]
+        source: LubricantError,
+    },
+    /// The film grid or the film solver could not be built.
+    #[error("invalid input `{key}`")]
+    FilmSetup {
+        /// The case section (`grid`: the side mesh, `film`: the solver).
+        key: &'static str,
+        /// The film crate's error.
+        #[source]
+        source: FilmError,
+    },
+    /// The roughness's flow factors could not be built.
+    #[error("invalid input `skirt.roughness`")]
+    Roughness(#[from] FlowFactorError),
+    /// The homogenised waviness film model could not be built.
+    #[error("invalid input `skirt.waviness`")]
+    WavyFilm(#[from] WavinessError),
+    /// The waviness's contact geometry or the wavy contact law could not be built.
+    #[error("invalid input `{key}`")]
+    ContactSetup {
+        /// The case section (`skirt.waviness`: the geometry, `contact`: the law).
+        key: &'static str,
+        /// The contact crate's error.
+        #[source]
+        source: ContactError,
     },
     /// A compliant skirt's film grid has more nodes per side than its dense
     /// compliance can hold ([`MAX_DENSE_NODES`]).
@@ -33,7 +84,7 @@ pub enum DynamicsError {
         circumferential_nodes: usize,
     },
     /// The compliance could not be built on the film grid.
-    #[error("{}: {source}", compliance_of(side))]
+    #[error("{}", compliance_of(side))]
     Compliance {
         /// The side whose compliance failed (None: both, the built-in shell or the grid).
         side: Option<Side>,
@@ -42,10 +93,10 @@ pub enum DynamicsError {
         source: ComplianceError,
     },
     /// The contact law's parameters are out of its range.
-    #[error("the contact law: {0}")]
+    #[error("the contact law")]
     ContactLaw(#[source] ContactError),
     /// A film solve failed.
-    #[error("film solve on the {side} side at crank angle {ca_deg:.2} deg failed: {source}")]
+    #[error("film solve on the {side} side at crank angle {ca_deg:.2} deg failed")]
     Film {
         /// Skirt side.
         side: &'static str,

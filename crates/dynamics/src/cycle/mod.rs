@@ -291,7 +291,7 @@ pub fn run(
                 let kin = case
                     .crank
                     .state(omega * t_out, omega)
-                    .map_err(|e| CycleError::Input(DynamicsError::invalid("engine", e.to_string())))?;
+                    .map_err(|e| CycleError::Input(e.into()))?;
                 let ca = k_out as f64 * step;
                 rows.push(CycleRow {
                     ca_deg: ca,

@@ -102,8 +102,11 @@ impl<'a> SkirtOde<'a> {
                     WaveProfile::Sinusoid => pfric_contact::WaveShape::Sinusoid,
                 };
                 let w = pfric_contact::Waviness::new(shape, amplitude, wavelength)
-                    .map_err(|e| DynamicsError::invalid("skirt.waviness", e.to_string()))?;
-                Some(WavyContact::rough(w, c.clone()).map_err(|e| DynamicsError::invalid("contact", e.to_string()))?)
+                    .map_err(|source| DynamicsError::ContactSetup { key: "skirt.waviness", source })?;
+                Some(
+                    WavyContact::rough(w, c.clone())
+                        .map_err(|source| DynamicsError::ContactSetup { key: "contact", source })?,
+                )
             }
             _ => None,
         };
@@ -114,7 +117,7 @@ impl<'a> SkirtOde<'a> {
             let options =
                 SolverOptions { cavitation: f.cavitation, tolerance: 1e-9, max_iterations: 100, ..Default::default() };
             let solver =
-                FilmSolver::new(mesh.grid, options).map_err(|e| DynamicsError::invalid("film", e.to_string()))?;
+                FilmSolver::new(mesh.grid, options).map_err(|source| DynamicsError::FilmSetup { key: "film", source })?;
             let newton = compliance.is_some() && matches!(case.coupling, Coupling::Newton { .. });
             let stiffness = compliance.as_ref().filter(|_| newton).and_then(Stiffness::of).map(std::sync::Arc::new);
             Ok(SideState {
@@ -257,8 +260,8 @@ impl<'a> SkirtOde<'a> {
         };
         let theta = case.omega * t;
         let ca_deg = (theta.to_degrees()).rem_euclid(720.0);
-        let kin = case.crank.state(theta, case.omega).map_err(|e| DynamicsError::invalid("engine", e.to_string()))?;
-        let gas = case.pressure.gas_force_n(ca_deg).map_err(|e| DynamicsError::invalid("gas", e.to_string()))?;
+        let kin = case.crank.state(theta, case.omega)?;
+        let gas = case.pressure.gas_force_n(ca_deg)?;
         let speed = -kin.velocity_m_s;
         let e = [y[0], y[1]];
         let de = [y[2], y[3]];
@@ -283,7 +286,7 @@ impl<'a> SkirtOde<'a> {
                     if by_node {
                         temperature
                             .at_nodes(kin.position_m, &mesh.z, &mut self.temps[..nx])
-                            .map_err(|e| DynamicsError::invalid("liner", e.to_string()))?;
+                            .map_err(|source| DynamicsError::Lubricant { key: "liner", source })?;
                     }
                     for k in 0..side.mu.len() {
                         let temp = if by_node { self.temps[k % nx] } else { t_mid };
@@ -294,7 +297,7 @@ impl<'a> SkirtOde<'a> {
                         } else {
                             oil.dynamic_viscosity(temp)
                         }
-                        .map_err(|e| DynamicsError::invalid("oil", e.to_string()))?;
+                        .map_err(|source| DynamicsError::Lubricant { key: "oil", source })?;
                     }
                 }
             }
@@ -402,7 +405,7 @@ impl<'a> SkirtOde<'a> {
                     side.shear[k] = p[k] - BOUNDARY_PRESSURE + side.contact[k];
                 }
                 c.apply(&side.shear, &mut side.elastic_new)
-                    .map_err(|e| DynamicsError::invalid("compliance", e.to_string()))?;
+                    .map_err(|source| DynamicsError::Compliance { side: Some(mesh.side), source })?;
                 // Residual of the coupling, G = C p_total(h) - dh.
                 change = 0.0;
                 for k in 0..side.gap.len() {
@@ -706,8 +709,8 @@ fn mid_point_viscosity(
     Ok(match viscosity {
         Viscosity::Constant(mu) => (*mu, None),
         Viscosity::Oil { oil, temperature, per_node } => {
-            let t_mid = temperature.mid_point(position).map_err(|e| DynamicsError::invalid("liner", e.to_string()))?;
-            let mu = oil.dynamic_viscosity(t_mid).map_err(|e| DynamicsError::invalid("oil", e.to_string()))?;
+            let t_mid = temperature.mid_point(position).map_err(|source| DynamicsError::Lubricant { key: "liner", source })?;
+            let mu = oil.dynamic_viscosity(t_mid).map_err(|source| DynamicsError::Lubricant { key: "oil", source })?;
             (mu, Some((oil, temperature, *per_node, t_mid)))
         }
     })
@@ -726,7 +729,7 @@ fn thermal_gap(
     let nx = mesh.grid.nx;
     th.liner
         .at_nodes(position, &mesh.z, &mut temps[..nx])
-        .map_err(|e| DynamicsError::invalid("thermal", e.to_string()))?;
+        .map_err(|source| DynamicsError::Lubricant { key: "thermal", source })?;
     for (k, g) in gap.iter_mut().enumerate() {
         let i = k % nx;
         *g = th.gap_change(mesh.radius, mesh.z[i], mesh.length, temps[i]);

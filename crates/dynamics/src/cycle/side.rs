@@ -151,8 +151,7 @@ pub(crate) struct SideEval {
 pub(crate) fn film_model(texture: &Texture) -> Result<Box<dyn FilmModel>, DynamicsError> {
     let rough = if texture.roughness > 0.0 {
         Some(
-            PatirCheng::new(texture.roughness, texture.gamma, 0.5)
-                .map_err(|e| DynamicsError::invalid("skirt.roughness", e.to_string()))?,
+            PatirCheng::new(texture.roughness, texture.gamma, 0.5)?,
         )
     } else {
         None
@@ -162,11 +161,10 @@ pub(crate) fn film_model(texture: &Texture) -> Result<Box<dyn FilmModel>, Dynami
         // Patir-Cheng alone is cheaper than the table's interpolation.
         (None, Some(r)) => return Ok(Box::new(r)),
         (Some((p, a, _)), None) => Box::new(
-            Waviness::new(p, a, Smooth::default())
-                .map_err(|e| DynamicsError::invalid("skirt.waviness", e.to_string()))?,
+            Waviness::new(p, a, Smooth::default())?,
         ),
         (Some((p, a, _)), Some(r)) => {
-            Box::new(Waviness::rough(p, a, r).map_err(|e| DynamicsError::invalid("skirt.waviness", e.to_string()))?)
+            Box::new(Waviness::rough(p, a, r)?)
         }
     };
     // Wavy films cost microseconds a call; tabulate them once (within 0.2 %
