@@ -89,14 +89,16 @@ pub struct Attempt {
     pub result: std::result::Result<CycleResult, CycleError>,
     /// After a retry: the first grid and its failure.
     pub first_attempt: Option<FirstAttempt>,
+    /// The film grid `result` belongs to (dynamics' `CycleRun::film_nodes`).
+    film_nodes: [usize; 2],
 }
 
 impl Attempt {
     /// The film grid of the run that produced `result`: axial,
-    /// circumferential nodes.
+    /// circumferential nodes (after a retry whose finer engine could not be
+    /// built, the finer grid, not the engine's).
     pub fn film_grid(&self) -> [usize; 2] {
-        let film = &self.case.engine.case().film;
-        [film.axial_nodes, film.circumferential_nodes]
+        self.film_nodes
     }
 
     /// summary.json's `first_attempt` after a retry: the first grid's
@@ -124,7 +126,7 @@ pub fn run_case(values: keys::Values, case: crate::cycle_case::CycleCase, observ
     let crate::cycle_case::CycleCase { engine, options, name } = case;
     let run = run_refining(engine, &options, observer);
     let case = crate::cycle_case::CycleCase { engine: run.engine, options, name };
-    Attempt { values, case, result: run.result, first_attempt: run.first_attempt }
+    Attempt { values, case, result: run.result, first_attempt: run.first_attempt, film_nodes: run.film_nodes }
 }
 
 /// summary.json's keys about the run rather than the cycle: `case`,
@@ -199,7 +201,7 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
     }
     let mut extra = summary_extra(&attempt, wall);
     let grid = attempt.film_grid();
-    let Attempt { values, case, result, first_attempt } = attempt;
+    let Attempt { values, case, result, first_attempt, .. } = attempt;
     let mut result = match result {
         Ok(r) => r,
         Err(e) => {

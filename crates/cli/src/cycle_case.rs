@@ -9,7 +9,7 @@ use pfric_contact::Material;
 use pfric_dynamics::compliance::{EdgeSupport, SkirtShell, MAX_DENSE_NODES};
 use pfric_dynamics::cycle::{
     ComplianceSource, CondensedCompliance, ContactSettings, Coupling, CycleOptions, Engine, EngineCase, FilmSettings,
-    FilmStorage, Texture, Thermal, Viscosity,
+    FilmStorage, MachiningWaviness, Texture, Thermal, Viscosity,
 };
 use pfric_dynamics::gas::{CylinderGeometry, CylinderPressure, Interpolation, SingleZoneParams};
 use pfric_dynamics::kinematics::{omega_from_rpm, SliderCrank};
@@ -449,7 +449,11 @@ pub fn build(v: &Values) -> Result<CycleCase> {
     let texture = Texture {
         roughness: v.real("skirt.roughness_um"),
         gamma: v.real("skirt.peklenik"),
-        waviness: (amplitude > 0.0).then(|| (wave, amplitude, v.real("skirt.waviness_wavelength_mm"))),
+        waviness: (amplitude > 0.0).then(|| MachiningWaviness {
+            profile: wave,
+            amplitude,
+            wavelength: v.real("skirt.waviness_wavelength_mm"),
+        }),
     };
     let skirt_oil = SkirtOilTemperature::new(
         LinerTemperature::new(v.real("liner.t_top_c"), v.real("liner.t_bottom_c"), v.real("liner.length_mm"))

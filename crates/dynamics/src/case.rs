@@ -41,8 +41,20 @@ pub struct Texture {
     pub roughness: f64,
     /// Peklenik number of the roughness.
     pub gamma: f64,
-    /// Machining waviness: profile, amplitude (m) and wavelength (m).
-    pub waviness: Option<(WaveProfile, f64, f64)>,
+    /// Machining waviness (none: a surface without grooves).
+    pub waviness: Option<MachiningWaviness>,
+}
+
+/// Machining waviness of the skirt: parallel grooves across the sliding
+/// direction, seen by the film (homogenised) and by the crest contact.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MachiningWaviness {
+    /// Groove shape.
+    pub profile: WaveProfile,
+    /// Amplitude, crest above the mean line, m.
+    pub amplitude: f64,
+    /// Wavelength (groove pitch), m.
+    pub wavelength: f64,
 }
 
 /// Asperity and crest contact: the Greenwood-Tripp law on the skirt's
@@ -333,15 +345,17 @@ impl Engine {
     /// finer-grid retry of [`crate::cycle::run_refining`]).
     pub fn refined(&self) -> Result<Self, DynamicsError> {
         let mut case = self.case.clone();
-        case.film.axial_nodes = refined_nodes(case.film.axial_nodes);
-        case.film.circumferential_nodes = refined_nodes(case.film.circumferential_nodes);
+        let [axial, circumferential] = refined_film_nodes([case.film.axial_nodes, case.film.circumferential_nodes]);
+        case.film.axial_nodes = axial;
+        case.film.circumferential_nodes = circumferential;
         Self::new(case)
     }
 }
 
-/// Nodes of the retry's film grid: 1.5 times as many, rounded half up.
-fn refined_nodes(nodes: usize) -> usize {
-    (nodes * 3 + 1) / 2
+/// The retry's film grid (axial, circumferential nodes): 1.5 times as many
+/// each way, rounded half up.
+pub(crate) fn refined_film_nodes(nodes: [usize; 2]) -> [usize; 2] {
+    nodes.map(|n| (n * 3 + 1) / 2)
 }
 
 #[cfg(test)]

@@ -44,6 +44,7 @@ use std::f64::consts::PI;
 use thiserror::Error;
 
 use crate::kinematics::{KinematicsError, SliderCrank};
+use crate::quadrature::GAUSS_LEGENDRE_3;
 
 /// Crank angles per cycle (deg).
 pub const CYCLE_DEG: f64 = 720.0;
@@ -380,8 +381,6 @@ impl PressureTable {
     /// integrated by 3-point Gauss-Legendre on each (the interpolant is smooth
     /// inside an interval, so the quadrature error is negligible).
     pub fn imep(&self, geometry: &CylinderGeometry) -> Result<f64, GasError> {
-        const GAUSS: [(f64, f64); 3] =
-            [(-0.774_596_669_241_483_4, 5.0 / 9.0), (0.0, 8.0 / 9.0), (0.774_596_669_241_483_4, 5.0 / 9.0)];
         let n = self.ca_deg.len();
         let mut work = 0.0;
         for i in 0..n {
@@ -391,7 +390,7 @@ impl PressureTable {
             let dx = (x1 - x0) / pieces as f64;
             for k in 0..pieces {
                 let mid = x0 + (k as f64 + 0.5) * dx;
-                for (g, w) in GAUSS {
+                for (g, w) in GAUSS_LEGENDRE_3 {
                     // Stay strictly inside the interval so the wrap picks the right piece.
                     let c = mid + 0.5 * dx * g;
                     let (_, dv) = geometry.volume_and_rate(c)?;

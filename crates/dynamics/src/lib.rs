@@ -26,6 +26,7 @@ pub mod kinematics;
 pub mod liner;
 pub mod lubricant;
 pub mod piston;
+mod quadrature;
 // The reference engine of the crate's tests and benches (tests/cycle.rs,
 // benches/cycle.rs): public only for them, not part of the interface.
 #[doc(hidden)]

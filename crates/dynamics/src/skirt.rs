@@ -215,8 +215,8 @@ impl SkirtGeometry {
         let length = self.scaled_length();
         let arc = self.scaled_arc();
         let width = self.radius * arc;
-        let grid = Grid::new(nz, ntheta, length, width)
-            .map_err(|source| DynamicsError::FilmSetup { key: "grid", source })?;
+        let grid =
+            Grid::new(nz, ntheta, length, width).map_err(|source| DynamicsError::FilmSetup { key: "grid", source })?;
         let mut z = Vec::with_capacity(nz);
         let mut fixed_gap_z = Vec::with_capacity(nz);
         for i in 0..nz {

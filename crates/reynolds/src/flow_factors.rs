@@ -644,8 +644,14 @@ fn erfc_pos_with(x: f64, e: f64) -> f64 {
     }
 }
 
+// The error functions as whole functions of x. The flow factors call the
+// kernels above directly (with the exponential they already hold); these
+// assemble the same kernels for the accuracy tests against reference values,
+// so they are compiled for tests only.
+
 /// The error function, `erf(x) = (2/sqrt(pi)) Int_0^x exp(-t^2) dt`.
-pub fn erf(x: f64) -> f64 {
+#[cfg(test)]
+fn erf(x: f64) -> f64 {
     let y = x.abs();
     if y <= CODY_SMALL {
         erf_small(x)
@@ -661,7 +667,8 @@ pub fn erf(x: f64) -> f64 {
 
 /// The complementary error function `1 - erf(x)`, with relative accuracy in
 /// the tail (it underflows to 0 beyond `x = 26.6`).
-pub fn erfc(x: f64) -> f64 {
+#[cfg(test)]
+fn erfc(x: f64) -> f64 {
     if x.is_nan() {
         return x;
     }
@@ -677,7 +684,8 @@ pub fn erfc(x: f64) -> f64 {
 /// The scaled complementary error function `exp(x^2) erfc(x)` for `x >= 0`
 /// (for `x < 0` it is `exp(x^2) erfc(x)` too, computed directly; it
 /// overflows below `x = -26.6`).
-pub fn erfcx(x: f64) -> f64 {
+#[cfg(test)]
+fn erfcx(x: f64) -> f64 {
     if x < 0.0 {
         return (x * x).exp() * erfc(x);
     }

@@ -110,7 +110,7 @@
 //!
 //! Where the wave's crests would close the gap below `cut_gap`, the local gap
 //! is held at `cut_gap`: that part of the wavelength is contact, its load
-//! belongs to the contact crate ([`Waviness::contact_fraction`] tells how much
+//! belongs to the contact crate ([`WavyFilmModel::contact_fraction`] tells how much
 //! of the wavelength it is). It still enters the flow averages at `cut_gap`
 //! (a positive floor, so `conductance_x >= g(cut_gap) > 0` and the solver's
 //! system stays regular, while a touching ridge nearly seals the groove, as it
@@ -166,7 +166,7 @@
 //! the gap scale below which it is smooth, its kinks (panels end exactly
 //! there) and an onset with a one-sided weak singularity (panels are graded
 //! away from it). [`QuadratureHints::power_law`] (the default) fits a smooth
-//! film; [`QuadratureHints::patir_cheng`] (set by [`Waviness::rough`]) knows
+//! film; [`QuadratureHints::patir_cheng`] (set by [`WavyFilmModel::rough`]) knows
 //! the clamps, breakpoints and the pole of `1/phi_x` of the roughness model.
 //!
 //! The order was chosen by the convergence test in this module (orders 4 to
@@ -223,10 +223,12 @@ pub enum WaveProfile {
     Sinusoid,
 }
 
-/// Periodic transverse waviness of amplitude `amplitude` on the stationary
-/// surface, with the film inside each wavelength given by `inner`.
+/// The film model of a periodic transverse waviness of amplitude `amplitude`
+/// on the stationary surface, with the film inside each wavelength given by
+/// `inner` (the homogenised film over the grooves; their geometry for crest
+/// contact is the contact crate's `Waviness`).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Waviness<M: FilmModel> {
+pub struct WavyFilmModel<M: FilmModel> {
     profile: WaveProfile,
     amplitude: f64,
     inner: M,
@@ -543,12 +545,12 @@ impl WaveSums {
     }
 }
 
-impl<M: FilmModel> Waviness<M> {
+impl<M: FilmModel> WavyFilmModel<M> {
     /// Waviness of `profile` and `amplitude` (m, `>= 0`) over `inner`, with the
     /// default cut-off gap [`DEFAULT_CUT_GAP`] and power-law quadrature hints
     /// (right for a smooth inner film). For a [`PatirCheng`] inner film use
-    /// [`Waviness::rough`], or pass [`QuadratureHints::patir_cheng`] to
-    /// [`Waviness::with_hints`] (for instance when the inner model is an enum
+    /// [`WavyFilmModel::rough`], or pass [`QuadratureHints::patir_cheng`] to
+    /// [`WavyFilmModel::with_hints`] (for instance when the inner model is an enum
     /// wrapping one): without them the clamps of the roughness model fall
     /// inside panels and the averages are good to about 1e-3 instead of 1e-8.
     pub fn new(profile: WaveProfile, amplitude: f64, inner: M) -> Result<Self, WavinessError> {
@@ -780,7 +782,7 @@ fn sinusoid_cut_phase(h: f64, a: f64, c: f64) -> f64 {
     2.0 * ((c - (h - a)) / (2.0 * a)).clamp(0.0, 1.0).sqrt().asin()
 }
 
-impl Waviness<PatirCheng> {
+impl WavyFilmModel<PatirCheng> {
     /// Waviness over Patir-Cheng roughness, with its quadrature hints.
     pub fn rough(profile: WaveProfile, amplitude: f64, inner: PatirCheng) -> Result<Self, WavinessError> {
         let hints = QuadratureHints::patir_cheng(&inner);
@@ -788,7 +790,7 @@ impl Waviness<PatirCheng> {
     }
 }
 
-impl<M: FilmModel> FilmModel for Waviness<M> {
+impl<M: FilmModel> FilmModel for WavyFilmModel<M> {
     fn local(&self, h: f64) -> LocalFilm {
         if self.amplitude == 0.0 && h >= self.cut_gap {
             return self.inner.local(h);
@@ -861,8 +863,8 @@ mod tests {
             .fold(0.0, f64::max)
     }
 
-    fn smooth_waviness(profile: WaveProfile, cut: f64) -> Waviness<Smooth> {
-        Waviness::new(profile, A, Smooth { min_gap: 1e-30 }).unwrap().with_cut_gap(cut).unwrap()
+    fn smooth_waviness(profile: WaveProfile, cut: f64) -> WavyFilmModel<Smooth> {
+        WavyFilmModel::new(profile, A, Smooth { min_gap: 1e-30 }).unwrap().with_cut_gap(cut).unwrap()
     }
 
     /// Closed forms for a sinusoid without contact, a = h, b = A:
@@ -1061,8 +1063,8 @@ mod tests {
         for &(g, vr) in &[(1.0, 0.5), (1.0 / 6.0, 0.0), (4.0, 1.0)] {
             let pc = PatirCheng::new(0.3e-6, g, vr).unwrap();
             for profile in [WaveProfile::Sawtooth, WaveProfile::Sinusoid] {
-                let hinted = Waviness::rough(profile, A, pc).unwrap();
-                let plain = Waviness::new(profile, A, pc).unwrap();
+                let hinted = WavyFilmModel::rough(profile, A, pc).unwrap();
+                let plain = WavyFilmModel::new(profile, A, pc).unwrap();
                 let mut worst_plain: f64 = 0.0;
                 for &r in &[-0.6, 0.0, 0.4, 1.2, 3.0] {
                     let h = A * (1.0 + r);
@@ -1126,9 +1128,9 @@ mod tests {
         for &h in &[0.2e-6, 1e-6, 5e-6] {
             for profile in [WaveProfile::Sawtooth, WaveProfile::Sinusoid] {
                 let s = Smooth::default();
-                assert_eq!(Waviness::new(profile, 0.0, s).unwrap().local(h), s.local(h));
-                assert_eq!(Waviness::new(profile, 0.0, pc).unwrap().local(h), pc.local(h));
-                let tiny = Waviness::new(profile, 1e-8 * h, s).unwrap();
+                assert_eq!(WavyFilmModel::new(profile, 0.0, s).unwrap().local(h), s.local(h));
+                assert_eq!(WavyFilmModel::new(profile, 0.0, pc).unwrap().local(h), pc.local(h));
+                let tiny = WavyFilmModel::new(profile, 1e-8 * h, s).unwrap();
                 assert!(
                     max_rel(&tiny.local(h), &s.local(h), 1.0 / h) < 1e-12,
                     "{profile:?} {h}: {:e}\n{:?}\n{:?}",
@@ -1136,7 +1138,7 @@ mod tests {
                     tiny.local(h),
                     s.local(h)
                 );
-                let tiny = Waviness::rough(profile, 1e-8 * h, pc).unwrap();
+                let tiny = WavyFilmModel::rough(profile, 1e-8 * h, pc).unwrap();
                 let inner = pc.local(h);
                 let scale = inner.shear_moving.abs().max(inner.shear_stationary.abs());
                 assert!(max_rel(&tiny.local(h), &inner, scale) < 1e-12, "PC {profile:?} {h}");
@@ -1153,8 +1155,8 @@ mod tests {
     fn effective_coefficients_respect_mean_bounds() {
         let pc = PatirCheng::new(0.3e-6, 1.0, 0.5).unwrap();
         for profile in [WaveProfile::Sawtooth, WaveProfile::Sinusoid] {
-            let smooth = Waviness::new(profile, A, Smooth::default()).unwrap();
-            let rough = Waviness::rough(profile, A, pc).unwrap();
+            let smooth = WavyFilmModel::new(profile, A, Smooth::default()).unwrap();
+            let rough = WavyFilmModel::rough(profile, A, pc).unwrap();
             for i in 0..60 {
                 let h = A * (-0.5 + 0.1 * i as f64);
                 let f = smooth.local(h);
@@ -1183,7 +1185,7 @@ mod tests {
     fn stationary_waviness_has_patir_cheng_signs() {
         let pc = PatirCheng::new(0.5e-6, 1.0 / 9.0, 0.0).unwrap();
         for profile in [WaveProfile::Sawtooth, WaveProfile::Sinusoid] {
-            let wav = Waviness::new(profile, 0.5e-6, Smooth::default()).unwrap();
+            let wav = WavyFilmModel::new(profile, 0.5e-6, Smooth::default()).unwrap();
             for &h in &[0.8e-6, 1.5e-6, 3e-6] {
                 let w = wav.local(h);
                 let r = pc.local(h);
@@ -1200,8 +1202,8 @@ mod tests {
     fn volume_rate_is_derivative_of_volume() {
         let pc = PatirCheng::new(0.3e-6, 1.0, 0.5).unwrap();
         for profile in [WaveProfile::Sawtooth, WaveProfile::Sinusoid] {
-            let smooth = Waviness::new(profile, A, Smooth::default()).unwrap().with_cut_gap(0.1e-6).unwrap();
-            let rough = Waviness::rough(profile, A, pc).unwrap().with_cut_gap(0.1e-6).unwrap();
+            let smooth = WavyFilmModel::new(profile, A, Smooth::default()).unwrap().with_cut_gap(0.1e-6).unwrap();
+            let rough = WavyFilmModel::rough(profile, A, pc).unwrap().with_cut_gap(0.1e-6).unwrap();
             for i in 0..40 {
                 let h = A * (-0.83 + 0.1 * i as f64);
                 let d = 1e-6 * A;
@@ -1234,7 +1236,7 @@ mod tests {
     /// midpoint rules of smooth functions, second order (spectral for the
     /// uncut sinusoid), and the wet/contact split is exact.
     fn resolved_film(
-        wav: &Waviness<Smooth>,
+        wav: &WavyFilmModel<Smooth>,
         h0: f64,
         mu: f64,
         u: f64,
@@ -1322,7 +1324,7 @@ mod tests {
         (q, tm / length, ts / length)
     }
 
-    fn homogenised(wav: &Waviness<Smooth>, h0: f64, mu: f64, u: f64, g: f64) -> (f64, f64, f64) {
+    fn homogenised(wav: &WavyFilmModel<Smooth>, h0: f64, mu: f64, u: f64, g: f64) -> (f64, f64, f64) {
         let f = wav.local(h0);
         (
             -f.conductance_x * g / (12.0 * mu) + 0.5 * u * f.couette_height,
@@ -1348,7 +1350,7 @@ mod tests {
         let flows = [(1.0, 0.0), (0.0, 2e10), (2.0, -3e10)];
         for profile in [WaveProfile::Sawtooth, WaveProfile::Sinusoid] {
             for &(ratio, cut) in &[(1.5, 1e-9), (3.0, 1e-9), (1.1, 1e-9), (0.8, 0.3e-6), (0.3, 0.2e-6)] {
-                let wav = Waviness::new(profile, A, Smooth::default()).unwrap().with_cut_gap(cut).unwrap();
+                let wav = WavyFilmModel::new(profile, A, Smooth::default()).unwrap().with_cut_gap(cut).unwrap();
                 let h0 = ratio * A;
                 for &(u, g) in &flows {
                     let exact = homogenised(&wav, h0, mu, u, g);
@@ -1385,12 +1387,15 @@ mod tests {
     #[test]
     fn invalid_inputs_are_rejected_and_extremes_are_finite() {
         let s = Smooth::default();
-        assert!(matches!(Waviness::new(WaveProfile::Sawtooth, -1e-6, s), Err(WavinessError::InvalidAmplitude { .. })));
-        assert!(Waviness::new(WaveProfile::Sawtooth, f64::NAN, s).is_err());
-        let w = Waviness::new(WaveProfile::Sinusoid, A, s).unwrap();
+        assert!(matches!(
+            WavyFilmModel::new(WaveProfile::Sawtooth, -1e-6, s),
+            Err(WavinessError::InvalidAmplitude { .. })
+        ));
+        assert!(WavyFilmModel::new(WaveProfile::Sawtooth, f64::NAN, s).is_err());
+        let w = WavyFilmModel::new(WaveProfile::Sinusoid, A, s).unwrap();
         assert!(matches!(w.with_cut_gap(0.0), Err(WavinessError::InvalidCutGap { .. })));
         assert!(w.with_cut_gap(f64::INFINITY).is_err());
-        let pc = Waviness::rough(WaveProfile::Sinusoid, A, PatirCheng::new(0.2e-6, 1.0, 0.5).unwrap()).unwrap();
+        let pc = WavyFilmModel::rough(WaveProfile::Sinusoid, A, PatirCheng::new(0.2e-6, 1.0, 0.5).unwrap()).unwrap();
         for &h in &[-1.0, -1e-5, -A, 0.0, DEFAULT_CUT_GAP, 1e-3, 1.0] {
             for v in fields(&w.local(h)).into_iter().chain(fields(&pc.local(h))) {
                 assert!(v.is_finite(), "h {h}");
@@ -1400,7 +1405,7 @@ mod tests {
         assert_eq!(w.contact_fraction(-1.0), 1.0);
         assert_eq!(w.contact_fraction(3.0 * A), 0.0);
         assert!((w.wave(0.25) - A).abs() < 1e-20 && (w.wave(1.25) - A).abs() < 1e-20);
-        let saw = Waviness::new(WaveProfile::Sawtooth, A, s).unwrap();
+        let saw = WavyFilmModel::new(WaveProfile::Sawtooth, A, s).unwrap();
         assert!((saw.wave(0.0) + A).abs() < 1e-20 && saw.wave(0.5).abs() < 1e-20);
     }
 
@@ -1410,8 +1415,8 @@ mod tests {
         let n = 20_000;
         let pc = PatirCheng::new(0.3e-6, 1.0, 0.5).unwrap();
         for profile in [WaveProfile::Sawtooth, WaveProfile::Sinusoid] {
-            let smooth = Waviness::new(profile, A, Smooth::default()).unwrap();
-            let rough = Waviness::rough(profile, A, pc).unwrap();
+            let smooth = WavyFilmModel::new(profile, A, Smooth::default()).unwrap();
+            let rough = WavyFilmModel::rough(profile, A, pc).unwrap();
             for &(lo, span, label) in
                 &[(1.5, 3.0, "no contact, h/A in [1.5, 4.5]"), (0.2, 1.0, "contact, h/A in [0.2, 1.2]")]
             {

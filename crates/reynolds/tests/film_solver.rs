@@ -265,7 +265,7 @@ fn bad_input_gives_typed_errors() {
 /// (a dozen factorisations for each of the two solves).
 #[test]
 fn strongly_ruptured_skirt_like_films_converge() {
-    use pfric_reynolds::waviness::{WaveProfile, Waviness};
+    use pfric_reynolds::waviness::{WaveProfile, WavyFilmModel};
     let (length, radius, arc) = (0.09, 0.076, 60f64.to_radians());
     let width = radius * arc;
     for (nx, ny) in [(20, 10), (40, 20), (80, 40)] {
@@ -282,7 +282,7 @@ fn strongly_ruptured_skirt_like_films_converge() {
                 rate[k] = -(-3.44e-4 + (5.36e-4 + 3.44e-4) * z) * theta.cos();
             }
         }
-        let wavy = Waviness::new(WaveProfile::Sawtooth, 5e-6, Smooth::default()).unwrap();
+        let wavy = WavyFilmModel::new(WaveProfile::Sawtooth, 5e-6, Smooth::default()).unwrap();
         let smooth = Smooth::default();
         for model in [&smooth as &dyn FilmModel, &wavy] {
             for squeeze in [false, true] {

@@ -3,7 +3,7 @@
 use pfric_reynolds::film_model::Tabulated;
 use pfric_reynolds::film_model::LOCAL_FILM_FIELDS;
 use pfric_reynolds::flow_factors::PatirCheng;
-use pfric_reynolds::waviness::{WaveProfile, Waviness};
+use pfric_reynolds::waviness::{WaveProfile, WavyFilmModel};
 use pfric_reynolds::{FilmModel, LocalFilm};
 
 fn coefficients(f: LocalFilm) -> [f64; LOCAL_FILM_FIELDS] {
@@ -57,7 +57,8 @@ fn worst_error(model: &dyn FilmModel, table: &Tabulated, lo: f64, hi: f64) -> f6
 #[test]
 fn rough_wavy_model_is_tabulated_closely() {
     let amplitude = 10e-6;
-    let model = Waviness::rough(WaveProfile::Sawtooth, amplitude, PatirCheng::new(0.2e-6, 1.0, 0.5).unwrap()).unwrap();
+    let model =
+        WavyFilmModel::rough(WaveProfile::Sawtooth, amplitude, PatirCheng::new(0.2e-6, 1.0, 0.5).unwrap()).unwrap();
     let table = Tabulated::new(&model, amplitude, 0.02e-6, 5e-3, 8192);
     let e = worst_error(&model, &table, 0.0, 200e-6);
     assert!(e < 2e-3, "worst relative error {e:e}");

@@ -13,7 +13,7 @@
 //! load and in both friction forces must shrink as the grooves get finer,
 //! and be small (below 1 %) with 160 grooves.
 
-use pfric_reynolds::waviness::{WaveProfile, Waviness};
+use pfric_reynolds::waviness::{WaveProfile, WavyFilmModel};
 use pfric_reynolds::{
     Cavitation, FilmModel, FilmProblem, FilmSolver, FilmSummary, Grid, NodeField, Smooth, SolverOptions, Start, Storage,
 };
@@ -42,7 +42,7 @@ fn solve(nx: usize, gap: &[f64], model: &dyn FilmModel) -> FilmSummary {
 }
 
 fn compare(profile: WaveProfile, amplitude: f64) {
-    let wavy = Waviness::new(profile, amplitude, Smooth::default()).unwrap();
+    let wavy = WavyFilmModel::new(profile, amplitude, Smooth::default()).unwrap();
     let nx_h = 201;
     let grid_h = Grid::new(nx_h, 1, L, 1.0).unwrap();
     let gap_h: Vec<f64> = (0..nx_h).map(|i| mean_gap(grid_h.x(i))).collect();

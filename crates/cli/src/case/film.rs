@@ -13,7 +13,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 use pfric_reynolds::flow_factors::PatirCheng;
-use pfric_reynolds::waviness::{WaveProfile, Waviness};
+use pfric_reynolds::waviness::{WaveProfile, WavyFilmModel};
 use pfric_reynolds::{Cavitation, FilmModel, FilmProblem, Grid, NodeField, Smooth, SolverOptions, Storage};
 
 use crate::input::Checker;
@@ -395,11 +395,11 @@ fn build_model(ck: &Checker<'_>, v: &Values) -> Result<Box<dyn FilmModel>> {
         ck.required("waviness.amplitude_um", v.real_opt("waviness.amplitude_um"), "[waviness] needs it with profile")?;
     let written = as_written(v, "waviness.amplitude_um").expect("given");
     Ok(match rough {
-        Some(r) => {
-            Box::new(Waviness::rough(profile, amplitude, r).map_err(|e| ck.error("waviness.amplitude_um", written, e))?)
-        }
+        Some(r) => Box::new(
+            WavyFilmModel::rough(profile, amplitude, r).map_err(|e| ck.error("waviness.amplitude_um", written, e))?,
+        ),
         None => Box::new(
-            Waviness::new(profile, amplitude, Smooth::default())
+            WavyFilmModel::new(profile, amplitude, Smooth::default())
                 .map_err(|e| ck.error("waviness.amplitude_um", written, e))?,
         ),
     })

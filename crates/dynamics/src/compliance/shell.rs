@@ -15,6 +15,7 @@
 //! at each node gives one column of `G`.
 
 use super::{check_len, invalid, positive, ComplianceError, ComplianceMatrix, SkirtGrid};
+use crate::quadrature::GAUSS_LEGENDRE_4;
 
 /// Support of one edge of the skirt side.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -259,13 +260,6 @@ impl SkirtShell {
 
 // --- finite elements ---------------------------------------------------------
 
-const GAUSS4: [(f64, f64); 4] = [
-    (-0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
-    (-0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
-    (0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
-    (0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
-];
-
 /// Cubic Hermite functions on an element of length h at u = x/h, in the order
 /// [value at 0, slope at 0, value at h, slope at h]: (f, f', f'') in x.
 fn hermite(u: f64, h: f64) -> [[f64; 3]; 4] {
@@ -281,9 +275,9 @@ fn hermite(u: f64, h: f64) -> [[f64; 3]; 4] {
 /// ex + 2 ey, dof d in [w, w_z, w_s, w_zs], index 4 c + d.
 fn bfs_element(dz: f64, ds: f64, d: f64, nu: f64, k: f64) -> Vec<f64> {
     let mut ke = vec![0.0; 256];
-    for &(gu, wu) in &GAUSS4 {
+    for &(gu, wu) in &GAUSS_LEGENDRE_4 {
         let hu = hermite(0.5 * (1.0 + gu), dz);
-        for &(gv, wv) in &GAUSS4 {
+        for &(gv, wv) in &GAUSS_LEGENDRE_4 {
             let hv = hermite(0.5 * (1.0 + gv), ds);
             let wt = 0.25 * wu * wv * dz * ds;
             let (mut n, mut nzz, mut nss, mut nzs) = ([0.0; 16], [0.0; 16], [0.0; 16], [0.0; 16]);
@@ -317,7 +311,7 @@ fn bfs_element(dz: f64, ds: f64, d: f64, nu: f64, k: f64) -> Vec<f64> {
 /// Hermite beam element of a strip of width b (4 x 4): dofs [w0, w_z0, w1, w_z1].
 fn beam_element(dz: f64, b: f64, d: f64, k: f64) -> Vec<f64> {
     let mut ke = vec![0.0; 16];
-    for &(gu, wu) in &GAUSS4 {
+    for &(gu, wu) in &GAUSS_LEGENDRE_4 {
         let h = hermite(0.5 * (1.0 + gu), dz);
         let wt = 0.5 * wu * dz * b;
         for a in 0..4 {

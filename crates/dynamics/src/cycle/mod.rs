@@ -65,6 +65,7 @@
 //!   against the dissipation (a quadrature of the velocity profile).
 
 use crate::bdf::{AbsTol, Bdf, BdfError, BdfOptions};
+use crate::case::refined_film_nodes;
 use crate::piston::PistonInertia;
 use crate::DynamicsError;
 
@@ -78,7 +79,7 @@ use ode::{side_rows, SkirtOde, NSTATE};
 
 pub use crate::case::{
     ComplianceSource, CondensedCompliance, ContactSettings, Coupling, Engine, EngineCase, FilmSettings, FilmStorage,
-    Texture, Thermal, Viscosity,
+    MachiningWaviness, Texture, Thermal, Viscosity,
 };
 
 /// Integration and output settings.
@@ -288,10 +289,7 @@ pub fn run(
                 }
                 ode.evaluate_row(t_out, &y, &mut dydt)
                     .map_err(|e| fail(cycle, t_out, BdfError::Rhs { t: t_out, source: e }, &mut rows))?;
-                let kin = case
-                    .crank
-                    .state(omega * t_out, omega)
-                    .map_err(|e| CycleError::Input(e.into()))?;
+                let kin = case.crank.state(omega * t_out, omega).map_err(|e| CycleError::Input(e.into()))?;
                 let ca = k_out as f64 * step;
                 rows.push(CycleRow {
                     ca_deg: ca,
@@ -449,6 +447,10 @@ pub struct CycleRun {
     pub engine: Engine,
     /// Its outcome.
     pub result: Result<CycleResult, CycleError>,
+    /// The film grid `result` belongs to (axial, circumferential nodes):
+    /// `engine`'s, or, when the retry's finer engine could not be built, the
+    /// finer grid it was refused for (`engine` is then the first one).
+    pub film_nodes: [usize; 2],
     /// After a retry: the first attempt.
     pub first_attempt: Option<FirstAttempt>,
 }
@@ -472,21 +474,33 @@ pub struct FirstAttempt {
 /// failure.
 pub fn run_refining(engine: Engine, options: &CycleOptions, observer: &mut dyn CycleObserver) -> CycleRun {
     let result = run(&engine, options, observer);
-    let mut attempt = CycleRun { engine, result, first_attempt: None };
+    let film_nodes = engine_film_nodes(&engine);
+    let mut attempt = CycleRun { engine, result, film_nodes, first_attempt: None };
     while options.refine_on_failure && attempt.first_attempt.is_none() {
         let error = match attempt.result {
             Err(e) if e.is_coupling_failure() => e,
             result => return CycleRun { result, ..attempt },
         };
-        let film = attempt.engine.case().film;
-        let first = FirstAttempt { film_nodes: [film.axial_nodes, film.circumferential_nodes], error };
+        let first = FirstAttempt { film_nodes: attempt.film_nodes, error };
         attempt = match attempt.engine.refined() {
             Ok(finer) => {
                 let result = run(&finer, options, observer);
-                CycleRun { engine: finer, result, first_attempt: Some(first) }
+                let film_nodes = engine_film_nodes(&finer);
+                CycleRun { engine: finer, result, film_nodes, first_attempt: Some(first) }
             }
-            Err(e) => CycleRun { engine: attempt.engine, result: Err(e.into()), first_attempt: Some(first) },
+            Err(e) => CycleRun {
+                film_nodes: refined_film_nodes(first.film_nodes),
+                engine: attempt.engine,
+                result: Err(e.into()),
+                first_attempt: Some(first),
+            },
         };
     }
     attempt
+}
+
+/// The film grid of `engine`: axial, circumferential nodes.
+fn engine_film_nodes(engine: &Engine) -> [usize; 2] {
+    let film = engine.case().film;
+    [film.axial_nodes, film.circumferential_nodes]
 }

@@ -7,7 +7,7 @@ use pfric_reynolds::waviness::WaveProfile;
 use pfric_reynolds::{FilmProblem, FilmSolver, FilmSummary, NodeField, SolverOptions, Start, Storage};
 
 use super::side::{film_model, BalanceSums, FilmStart, SideEval, SideState};
-use super::{Coupling, CycleCounters, Engine, EngineCase, FilmStorage, SideRow, Thermal, Viscosity};
+use super::{Coupling, CycleCounters, Engine, EngineCase, FilmStorage, MachiningWaviness, SideRow, Thermal, Viscosity};
 use crate::bdf::OdeSystem;
 use crate::compliance::ComplianceMatrix;
 use crate::coupling::{
@@ -96,7 +96,7 @@ impl<'a> SkirtOde<'a> {
             ));
         }
         let wavy = match (engine.asperities(), case.texture.waviness) {
-            (Some(c), Some((profile, amplitude, wavelength))) if amplitude > 0.0 => {
+            (Some(c), Some(MachiningWaviness { profile, amplitude, wavelength })) if amplitude > 0.0 => {
                 let shape = match profile {
                     WaveProfile::Sawtooth => pfric_contact::WaveShape::Sawtooth,
                     WaveProfile::Sinusoid => pfric_contact::WaveShape::Sinusoid,
@@ -116,8 +116,8 @@ impl<'a> SkirtOde<'a> {
             let n = mesh.grid.len();
             let options =
                 SolverOptions { cavitation: f.cavitation, tolerance: 1e-9, max_iterations: 100, ..Default::default() };
-            let solver =
-                FilmSolver::new(mesh.grid, options).map_err(|source| DynamicsError::FilmSetup { key: "film", source })?;
+            let solver = FilmSolver::new(mesh.grid, options)
+                .map_err(|source| DynamicsError::FilmSetup { key: "film", source })?;
             let newton = compliance.is_some() && matches!(case.coupling, Coupling::Newton { .. });
             let stiffness = compliance.as_ref().filter(|_| newton).and_then(Stiffness::of).map(std::sync::Arc::new);
             Ok(SideState {
@@ -709,7 +709,8 @@ fn mid_point_viscosity(
     Ok(match viscosity {
         Viscosity::Constant(mu) => (*mu, None),
         Viscosity::Oil { oil, temperature, per_node } => {
-            let t_mid = temperature.mid_point(position).map_err(|source| DynamicsError::Lubricant { key: "liner", source })?;
+            let t_mid =
+                temperature.mid_point(position).map_err(|source| DynamicsError::Lubricant { key: "liner", source })?;
             let mu = oil.dynamic_viscosity(t_mid).map_err(|source| DynamicsError::Lubricant { key: "oil", source })?;
             (mu, Some((oil, temperature, *per_node, t_mid)))
         }

@@ -5,10 +5,10 @@
 use pfric_contact::WavyContact;
 use pfric_reynolds::film_model::Tabulated;
 use pfric_reynolds::flow_factors::PatirCheng;
-use pfric_reynolds::waviness::Waviness;
+use pfric_reynolds::waviness::WavyFilmModel;
 use pfric_reynolds::{FilmModel, FilmSolver, FilmSummary, Smooth};
 
-use super::{FilmBalance, Texture};
+use super::{FilmBalance, MachiningWaviness, Texture};
 use crate::compliance::ComplianceMatrix;
 use crate::coupling::{JacobianReuse, NewtonJacobian, Stiffness};
 use crate::skirt::SideMesh;
@@ -149,28 +149,21 @@ pub(crate) struct SideEval {
 }
 
 pub(crate) fn film_model(texture: &Texture) -> Result<Box<dyn FilmModel>, DynamicsError> {
-    let rough = if texture.roughness > 0.0 {
-        Some(
-            PatirCheng::new(texture.roughness, texture.gamma, 0.5)?,
-        )
-    } else {
-        None
-    };
+    let rough =
+        if texture.roughness > 0.0 { Some(PatirCheng::new(texture.roughness, texture.gamma, 0.5)?) } else { None };
     let model: Box<dyn FilmModel> = match (texture.waviness, rough) {
         (None, None) => return Ok(Box::new(Smooth::default())),
         // Patir-Cheng alone is cheaper than the table's interpolation.
         (None, Some(r)) => return Ok(Box::new(r)),
-        (Some((p, a, _)), None) => Box::new(
-            Waviness::new(p, a, Smooth::default())?,
-        ),
-        (Some((p, a, _)), Some(r)) => {
-            Box::new(Waviness::rough(p, a, r)?)
+        (Some(MachiningWaviness { profile: p, amplitude: a, .. }), None) => {
+            Box::new(WavyFilmModel::new(p, a, Smooth::default())?)
         }
+        (Some(MachiningWaviness { profile: p, amplitude: a, .. }), Some(r)) => Box::new(WavyFilmModel::rough(p, a, r)?),
     };
     // Wavy films cost microseconds a call; tabulate them once (within 0.2 %
     // of the model, crates/reynolds/tests/tabulated.rs), densest where the
     // crests touch.
-    let centre = texture.waviness.map_or(0.0, |(_, a, _)| a);
+    let centre = texture.waviness.map_or(0.0, |w| w.amplitude);
     Ok(Box::new(Tabulated::new(model.as_ref(), centre, TABLE_H_REF, TABLE_H_MAX, TABLE_POINTS)))
 }
 
