@@ -150,10 +150,17 @@ pub trait OdeSystem {
     /// passed the error test: the size of the step from `y_old` to `y_new`
     /// against the largest the system accepts, as a ratio (at most 1:
     /// accept). A step with a ratio above 1 is rejected and retried shorter,
-    /// by the factor `0.9 / ratio` (a ratio proportional to the step, as a
-    /// change of state is); after an accepted step the next step grows by at
-    /// most that factor too. The piston's films use it for the thesis's
-    /// `dh/h` control (Eq. 5.31). The default accepts every step.
+    /// by the factor `0.9 / ratio` (right for a ratio proportional to the
+    /// step, as a change of state is; short of the limit for one growing
+    /// faster). After an accepted step the next step grows by at most
+    /// `sqrt(0.9 / ratio)`: right for a ratio growing with the square of the
+    /// step (a second-order defect per unit of a fixed scale, as the
+    /// transient film's oil count is where little oil goes through), and a
+    /// geometric approach to the limit for a linear one, where growing by
+    /// the linear factor would overshoot a faster-growing ratio and throw
+    /// the next step away. The piston's films use it for the thesis's
+    /// `dh/h` control (Eq. 5.31) and the transient film's oil count. The
+    /// default accepts every step.
     fn step_ratio(&mut self, y_old: &[f64], y_new: &[f64]) -> f64 {
         let _ = (y_old, y_new);
         0.0
@@ -893,10 +900,10 @@ impl Bdf {
                     self.n_equal_steps = 0;
                 }
             }
-            // Keep the next step within the system's limit (the ratio grows
-            // in proportion to the step).
-            if ratio > 0.0 && self.h > h_taken * 0.9 / ratio {
-                let target = (h_taken * 0.9 / ratio).max(h_taken * MIN_FACTOR);
+            // Keep the next step within the system's limit, assuming the
+            // ratio grows with the square of the step (see `step_ratio`).
+            if ratio > 0.0 && self.h > h_taken * (0.9 / ratio).sqrt() {
+                let target = (h_taken * (0.9 / ratio).sqrt()).max(h_taken * MIN_FACTOR);
                 if target < self.h {
                     self.rescale(target / self.h);
                     self.n_equal_steps = 0;
