@@ -232,10 +232,25 @@ pub struct Tabulated {
     h_ref: f64,
     u_min: f64,
     du: f64,
-    values: Vec<[f64; LOCAL_FILM_FIELDS]>,
-    /// Per interval, `ln(b / a)` of each coefficient (NaN where one of them
-    /// is not positive: linear interpolation there).
-    log_steps: Vec<[f64; LOCAL_FILM_FIELDS]>,
+    /// One record per table interval: everything a lookup inside it reads,
+    /// in one contiguous 240-byte block (a lookup touches four cache lines,
+    /// not the seven of separate value and step arrays: the table is larger
+    /// than a core's L2 cache, and the lookups were a quarter of a cycle's
+    /// time).
+    intervals: Vec<Interval>,
+}
+
+/// Interpolation data of one table interval `[a, b]`.
+#[derive(Clone, Copy, Debug)]
+struct Interval {
+    /// The coefficients at the interval's start.
+    start: [f64; LOCAL_FILM_FIELDS],
+    /// Per coefficient: `ln(b / a)` (geometric interpolation), or `b - a`
+    /// where one of them is not positive (linear interpolation, marked in
+    /// `linear`).
+    step: [f64; LOCAL_FILM_FIELDS],
+    /// Whether each coefficient is interpolated linearly.
+    linear: [bool; LOCAL_FILM_FIELDS],
 }
 
 /// `e^x`, by its Taylor polynomial of degree 6 for `|x| <= 1/16` (relative
@@ -261,33 +276,59 @@ impl Tabulated {
         let du = (u_max - u_min) / (points - 1) as f64;
         let values: Vec<[f64; LOCAL_FILM_FIELDS]> =
             (0..points).map(|k| model.local(centre + h_ref * (u_min + k as f64 * du).sinh()).to_array()).collect();
-        let logs: Vec<[f64; LOCAL_FILM_FIELDS]> =
-            values.iter().map(|v| v.map(|x| if x > 0.0 { x.ln() } else { f64::NAN })).collect();
-        let log_steps = logs
+        let intervals = values
             .windows(2)
             .map(|w| {
-                std::array::from_fn(|i| if w[0][i].is_nan() || w[1][i].is_nan() { f64::NAN } else { w[1][i] - w[0][i] })
+                let (a, b) = (&w[0], &w[1]);
+                let mut interval =
+                    Interval { start: *a, step: [0.0; LOCAL_FILM_FIELDS], linear: [false; LOCAL_FILM_FIELDS] };
+                for i in 0..LOCAL_FILM_FIELDS {
+                    if a[i] > 0.0 && b[i] > 0.0 {
+                        interval.step[i] = b[i].ln() - a[i].ln();
+                    } else {
+                        interval.step[i] = b[i] - a[i];
+                        interval.linear[i] = true;
+                    }
+                }
+                interval
             })
             .collect();
-        Self { centre, h_ref, u_min, du, values, log_steps }
+        Self { centre, h_ref, u_min, du, intervals }
     }
 
     /// Number of tabulated gaps.
     pub fn len(&self) -> usize {
-        self.values.len()
+        self.intervals.len() + 1
     }
 
     /// Always false: a table has points.
     pub fn is_empty(&self) -> bool {
-        self.values.is_empty()
+        false
+    }
+}
+
+/// `asinh(x)` as `sign(x) ln(|x| + sqrt(x^2 + 1))`, accurate to round-off
+/// in absolute terms (`~1e-16`), which is all a table position needs (its
+/// relative accuracy near 0 is worse than the library's, whose `hypot` and
+/// `log1p` cost a third of a lookup). `x^2` overflows only beyond `1e154`,
+/// where the result is infinite and the lookup clamps to the table's end
+/// as it does for any gap beyond it.
+#[inline]
+fn asinh_abs_accurate(x: f64) -> f64 {
+    let a = x.abs();
+    let r = (a + (a * a + 1.0).sqrt()).ln();
+    if x < 0.0 {
+        -r
+    } else {
+        r
     }
 }
 
 impl FilmModel for Tabulated {
     #[inline]
     fn local(&self, h: f64) -> LocalFilm {
-        let s = (((h - self.centre) / self.h_ref).asinh() - self.u_min) / self.du;
-        let last = self.values.len() - 1;
+        let s = (asinh_abs_accurate((h - self.centre) / self.h_ref) - self.u_min) / self.du;
+        let last = self.intervals.len();
         let (k, t) = if !(s > 0.0) {
             (0, 0.0)
         } else if s >= last as f64 {
@@ -296,11 +337,11 @@ impl FilmModel for Tabulated {
             let k = s as usize;
             (k, s - k as f64)
         };
-        let (a, b) = (&self.values[k], &self.values[k + 1]);
-        let d = &self.log_steps[k];
+        let c = &self.intervals[k];
         let mut v = [0.0; LOCAL_FILM_FIELDS];
         for i in 0..LOCAL_FILM_FIELDS {
-            v[i] = if d[i].is_nan() { a[i] + t * (b[i] - a[i]) } else { a[i] * exp_near_zero(t * d[i]) };
+            let x = t * c.step[i];
+            v[i] = if c.linear[i] { c.start[i] + x } else { c.start[i] * exp_near_zero(x) };
         }
         LocalFilm::from_array(v)
     }
@@ -309,6 +350,26 @@ impl FilmModel for Tabulated {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The table's `asinh` against the library's, to an absolute 1e-15 (a
+    /// table position off by that is `1e-15 / du` of an interval, round-off
+    /// on the shipped 8192-point table) over the gaps a table covers and
+    /// beyond, both signs.
+    #[test]
+    fn table_asinh_is_the_librarys_in_absolute_terms() {
+        for e in -12..=12 {
+            for m in [1.0, 1.7, 3.3, 7.9] {
+                let x = m * 10f64.powi(e);
+                for x in [x, -x] {
+                    let (ours, lib) = (asinh_abs_accurate(x), x.asinh());
+                    assert!((ours - lib).abs() <= 1e-15 * lib.abs().max(1.0), "x {x:e}: {ours} vs {lib}");
+                }
+            }
+        }
+        assert_eq!(asinh_abs_accurate(0.0), 0.0);
+        assert_eq!(asinh_abs_accurate(1e300), f64::INFINITY);
+        assert!(asinh_abs_accurate(f64::NAN).is_nan());
+    }
 
     /// The smooth film's dissipation coefficients against `mu int_0^h
     /// (du/dz)^2 dz` of the Couette-Poiseuille profile `u(z) = U (1 - z/h) +
