@@ -157,6 +157,30 @@ fn shipped_case_runs_and_writes_its_outputs() {
     assert!(dir.path().join("gap_map_thrust_400deg.svg").exists());
 }
 
+/// The friction work does not hinge on the integrator's tolerance: a ten
+/// times tighter `solver.rtol` moves it by less than 2e-3 on the 12 x 6
+/// grid (measured 4e-4: 15.149 against 15.155 J, with 14.0k BDF steps
+/// both ways, since the oil count's step limit, not the error test, sets
+/// most steps). The bound is twice the oil count's closure (1e-3 of the
+/// oil through the film, `MASS_LIMIT`): a run whose friction moved more
+/// would be deciding its answer by its tolerance. A second data point,
+/// not a test: the block gap-sensitivity solve, which only reorders
+/// round-off in the coupling's Jacobian, moved one cycle's friction on
+/// 20 x 10 by 2.4e-4.
+#[test]
+fn friction_work_does_not_hinge_on_the_integrators_tolerance() {
+    let dir = tempfile::tempdir().unwrap();
+    let work = |sub: &str, rtol: &str| {
+        let set = format!("solver.rtol={rtol}");
+        let s = run_case(dir.path(), sub, 12, &["--set", &set]);
+        assert_eq!(s["status"], "ok", "{s}");
+        s["friction_work_j"].as_f64().unwrap()
+    };
+    let (default, tight) = (work("default", "1e-4"), work("tight", "1e-5"));
+    let change = (tight - default).abs() / default;
+    assert!(change < 2e-3, "rtol 1e-4: {default} J, 1e-5: {tight} J (change {change:e})");
+}
+
 #[test]
 fn set_overrides_change_the_result() {
     let dir = tempfile::tempdir().unwrap();
