@@ -5,15 +5,18 @@
 //! The engine side of the parameter sweep (the generic part is the
 //! `pfric-sweep` crate): the grid's runs are validated against the case-key
 //! registry by reading and building each run's case exactly as `pfric cycle
-//! --set` would; each run reads the base case with its overrides, builds it
-//! and runs the cycle with the film solver single-threaded, and its figures
+//! --set` would, and each run takes the case its check built and runs the
+//! cycle with the film solver single-threaded, and its figures
 //! are those of `summary.json`. A progress bar on stderr (off with
 //! `--quiet`, and off when stderr is not a terminal), the sensitivity table
 //! and its pictures for one-at-a-time sweeps. docs/sweep.md describes grid
 //! files and the outputs.
 
+use std::collections::HashMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -26,7 +29,7 @@ use pfric_sweep::{
     Observer, Options, RunSpec, Runner, Shard, Status, Table,
 };
 
-use crate::cycle_case::{build, KEYS};
+use crate::cycle_case::{build, CycleCase, KEYS};
 use crate::cycle_output::{summary_json, write_cycle_csv, write_summary_json};
 use crate::keys;
 use crate::out_dir::Staged;
@@ -142,17 +145,128 @@ fn default_value(spec: &keys::KeySpec) -> Option<Value> {
     }
 }
 
+/// Bytes of built cases the pre-flight check keeps for their runs (the
+/// compliant skirt's dense compliance is nearly all of a built case): a
+/// default 20 x 10 grid's case holds 0.6 MB, so a sweep of a thousand of
+/// them is kept whole, while a grid study of fine film grids, whose cases
+/// hold up to 6 GB each, keeps its runs' read values only and builds each
+/// case when its run starts (holding every one at once would exhaust the
+/// memory).
+const KEPT_CASES_BYTES: usize = 1 << 30;
+
+/// A run's case as the pre-flight check leaves it for the run: built, or
+/// (past [`KEPT_CASES_BYTES`]) read and validated, built when the run starts.
+enum Checked {
+    Built(Box<(keys::Values, CycleCase)>),
+    Read(keys::Values),
+}
+
+/// The bytes a built case holds in its compliance matrices.
+fn case_bytes(case: &CycleCase) -> usize {
+    case.engine.compliance().iter().flatten().map(|c| c.len() * c.len() * std::mem::size_of::<f64>()).sum()
+}
+
+/// The checks' cases waiting for their runs, by the runs' overrides (two
+/// runs of one grid may have the same).
+#[derive(Default)]
+struct Waiting {
+    cases: HashMap<String, Vec<Checked>>,
+    kept_bytes: usize,
+}
+
 /// The case-key registry as the sweep's validator: base values from the
-/// base case file, and each run checked by reading and building its case.
+/// base case file, and each run checked by reading and building its case
+/// (as `pfric cycle --set` would). The check's case is handed to the run
+/// ([`EngineKeys::take`]): each run's case is read and built once.
 pub(crate) struct EngineKeys {
     base: PathBuf,
     values: keys::Values,
+    waiting: Mutex<Waiting>,
+    /// Most bytes of built cases to keep ([`KEPT_CASES_BYTES`]).
+    keep_bytes: usize,
+    /// Cases built (by checks and runs): one per run.
+    builds: AtomicUsize,
+}
+
+/// The key of a run's overrides in [`Waiting`].
+fn overrides_key(overrides: &[(String, Value)]) -> String {
+    overrides.iter().map(|(k, v)| format!("{k}={}\n", set_text(v))).collect()
 }
 
 impl EngineKeys {
     pub(crate) fn new(base: &Path) -> Result<EngineKeys> {
         let values = keys::read(KEYS, base, &[])?;
-        Ok(EngineKeys { base: base.to_path_buf(), values })
+        Ok(EngineKeys {
+            base: base.to_path_buf(),
+            values,
+            waiting: Mutex::new(Waiting::default()),
+            keep_bytes: KEPT_CASES_BYTES,
+            builds: AtomicUsize::new(0),
+        })
+    }
+
+    fn build(&self, values: &keys::Values) -> Result<CycleCase, String> {
+        self.builds.fetch_add(1, Ordering::Relaxed);
+        build(values).map_err(|e| format!("{e:#}"))
+    }
+
+    /// The cases built so far.
+    #[cfg(test)]
+    pub(crate) fn builds(&self) -> usize {
+        self.builds.load(Ordering::Relaxed)
+    }
+
+    /// Drops the checked cases of the runs `keep` does not want (those of
+    /// other shards), which would otherwise be held to the end.
+    pub(crate) fn retain_runs<'a>(&self, keep: impl Iterator<Item = &'a RunSpec>) {
+        let mut wanted: HashMap<String, usize> = HashMap::new();
+        for r in keep {
+            *wanted.entry(overrides_key(&r.overrides)).or_default() += 1;
+        }
+        let mut waiting = self.waiting.lock().expect("no check panicked");
+        waiting.cases.retain(|k, cases| {
+            cases.truncate(wanted.get(k).copied().unwrap_or(0));
+            !cases.is_empty()
+        });
+        waiting.kept_bytes = waiting
+            .cases
+            .values()
+            .flatten()
+            .map(|c| match c {
+                Checked::Built(b) => case_bytes(&b.1),
+                Checked::Read(_) => 0,
+            })
+            .sum();
+    }
+
+    /// The case of a run with `overrides`, as its check left it: built, or
+    /// read and built now. A run the plan did not check (none in a sweep:
+    /// the plan checks every run) is read and built here.
+    pub(crate) fn take(&self, overrides: &[(String, Value)]) -> Result<(keys::Values, CycleCase), String> {
+        let checked = {
+            let mut waiting = self.waiting.lock().expect("no check panicked");
+            let key = overrides_key(overrides);
+            let checked = waiting.cases.get_mut(&key).and_then(Vec::pop);
+            if waiting.cases.get(&key).is_some_and(Vec::is_empty) {
+                waiting.cases.remove(&key);
+            }
+            if let Some(Checked::Built(b)) = &checked {
+                waiting.kept_bytes -= case_bytes(&b.1);
+            }
+            checked
+        };
+        match checked {
+            Some(Checked::Built(b)) => Ok(*b),
+            Some(Checked::Read(values)) => {
+                let case = self.build(&values)?;
+                Ok((values, case))
+            }
+            None => {
+                let values = keys::read(KEYS, &self.base, &to_sets(overrides)).map_err(|e| format!("{e:#}"))?;
+                let case = self.build(&values)?;
+                Ok((values, case))
+            }
+        }
     }
 }
 
@@ -171,10 +285,20 @@ impl CaseKeys for EngineKeys {
 
     fn check(&self, overrides: &[(String, Value)]) -> Result<Vec<PathBuf>, String> {
         let values = keys::read(KEYS, &self.base, &to_sets(overrides)).map_err(|e| format!("{e:#}"))?;
-        build(&values).map_err(|e| format!("{e:#}"))?;
+        let case = self.build(&values)?;
         // The files the run reads (a path key naming no file is one the
         // case does not use: building it would have failed otherwise).
-        Ok(values.files().into_iter().filter(|p| p.is_file()).map(Path::to_path_buf).collect())
+        let files = values.files().into_iter().filter(|p| p.is_file()).map(Path::to_path_buf).collect();
+        let mut waiting = self.waiting.lock().expect("no check panicked");
+        let bytes = case_bytes(&case);
+        let checked = if waiting.kept_bytes + bytes <= self.keep_bytes {
+            waiting.kept_bytes += bytes;
+            Checked::Built(Box::new((values, case)))
+        } else {
+            Checked::Read(values)
+        };
+        waiting.cases.entry(overrides_key(overrides)).or_default().push(checked);
+        Ok(files)
     }
 }
 
@@ -228,13 +352,14 @@ fn figures_of(summary: &Json, names: &[String]) -> Figures {
 
 /// One run: the base case with the run's overrides, the cycle, the figures
 /// of summary.json.
-struct EngineRunner {
-    base: PathBuf,
+struct EngineRunner<'a> {
+    /// The plan's checks, holding each run's case.
+    keys: &'a EngineKeys,
     figures: Vec<String>,
     keep: Option<PathBuf>,
 }
 
-impl EngineRunner {
+impl EngineRunner<'_> {
     fn keep(
         &self,
         run: &RunSpec,
@@ -277,16 +402,15 @@ impl EngineRunner {
     }
 }
 
-impl Runner for EngineRunner {
+impl Runner for EngineRunner<'_> {
     /// With `--keep-runs`, an ok run without its complete folder is run again.
     fn outputs_complete(&self, id: usize) -> bool {
         self.keep.as_ref().is_none_or(|root| root.join(id.to_string()).join("summary.json").is_file())
     }
 
     fn run(&self, run: &RunSpec) -> std::result::Result<Figures, String> {
-        let sets = to_sets(&run.overrides);
-        let values = keys::read(KEYS, &self.base, &sets).map_err(|e| format!("{e:#}"))?;
-        let case = build(&values).map_err(|e| format!("{e:#}"))?;
+        // The case the plan's check read and built.
+        let (values, case) = self.keys.take(&run.overrides)?;
         // A coupling failure is retried on a finer film grid (with
         // solver.refine_on_failure); the grid run is in the figures.
         let attempt = crate::cycle::run_case(values, case, &mut Silent);
@@ -469,11 +593,9 @@ pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<()> {
     // Each run is single-threaded inside, so N jobs use N cores.
     faer::set_global_parallelism(faer::Par::Seq);
     let figures = figure_names();
-    let runner = EngineRunner {
-        base: grid.base.clone(),
-        figures: figures.clone(),
-        keep: args.keep_runs.then(|| dir.join("runs")),
-    };
+    // The other shards' cases are not run here.
+    keys.retain_runs(plan.runs.iter().filter(|r| shard.contains(r.id)));
+    let runner = EngineRunner { keys: &keys, figures: figures.clone(), keep: args.keep_runs.then(|| dir.join("runs")) };
     let bar = (!args.quiet).then(|| {
         let b = ProgressBar::new(0);
         b.set_style(
@@ -586,6 +708,52 @@ mod tests {
         }
         assert!(!names.iter().any(|n| n == "cycle_changes_um"));
         assert_eq!(names[..3], ["friction_work_j", "friction_work_hydro_j", "friction_work_contact_j"]);
+    }
+
+    fn grid(name: &str) -> Grid {
+        Grid::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases/thesis/ci").join(name)).unwrap()
+    }
+
+    /// The pre-flight check reads and builds each run's case once, and the
+    /// run takes that case instead of building its own; a run of another
+    /// shard gives its case up.
+    #[test]
+    fn each_run_case_is_built_once() {
+        let grid = grid("4-4-clearance.toml");
+        let keys = EngineKeys::new(&grid.base).unwrap();
+        let plan = grid.plan(&keys).unwrap();
+        assert_eq!(plan.runs.len(), 3);
+        assert_eq!(keys.builds(), 3, "the check builds each run's case");
+        let shard = Shard::parse("1/2").unwrap();
+        keys.retain_runs(plan.runs.iter().filter(|r| shard.contains(r.id)));
+        for r in plan.runs.iter().filter(|r| shard.contains(r.id)) {
+            let (values, case) = keys.take(&r.overrides).unwrap();
+            let clearance = values.real("skirt.clearance_um");
+            assert_eq!(case.engine.case().skirt.clearance, clearance, "run {}: its own case", r.id);
+            // um in the grid, m in the case: equal to rounding.
+            let asked = r.overrides.iter().find(|(k, _)| k == "skirt.clearance_um").unwrap().1.as_float().unwrap();
+            assert!((clearance * 1e6 - asked).abs() < 1e-9, "run {}: {clearance} m for {asked} um", r.id);
+        }
+        assert_eq!(keys.builds(), 3, "the runs took the checks' cases");
+        let waiting = keys.waiting.lock().unwrap();
+        assert!(waiting.cases.is_empty() && waiting.kept_bytes == 0, "the other shard's case was dropped");
+    }
+
+    /// Past the bytes it may keep, the check keeps the read values and the
+    /// run builds its case when it starts.
+    #[test]
+    fn cases_past_the_memory_budget_are_built_by_their_run() {
+        let grid = grid("4-2-viscosity.toml");
+        let mut keys = EngineKeys::new(&grid.base).unwrap();
+        keys.keep_bytes = 0;
+        let plan = grid.plan(&keys).unwrap();
+        assert_eq!(keys.builds(), plan.runs.len());
+        for r in &plan.runs {
+            let (values, _) = keys.take(&r.overrides).unwrap();
+            let asked = r.overrides.iter().find(|(k, _)| k == "oil.grade").unwrap();
+            assert_eq!(Value::String(values.text("oil.grade").into()), asked.1);
+        }
+        assert_eq!(keys.builds(), 2 * plan.runs.len());
     }
 
     #[test]
