@@ -377,7 +377,7 @@ fn snapshot_angles_are_written_or_refused() {
 
 /// Item 20: the 20,000-node limit is a compliant skirt's (its dense
 /// compliance), said so, and in the case reference. (The rigid skirt's
-/// acceptance of 400 x 400 is a unit test of cycle_case.rs: running it
+/// acceptance of 400 x 400 is a unit test of crates/cli/src/case/engine.rs: running it
 /// would take hours.)
 #[test]
 fn the_node_limit_is_the_compliant_skirts_and_documented() {

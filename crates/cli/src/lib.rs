@@ -5,26 +5,13 @@
 
 // Public: what the binary (src/main.rs) and crates/python use.
 pub mod calibrate;
-pub mod cycle;
-pub mod cycle_case;
-pub mod cycle_output;
-pub mod film;
-pub mod keys;
-pub mod oil;
-pub mod report;
-pub mod sweep;
-pub mod vtk;
+pub mod case;
+pub mod cmd;
+pub mod output;
+pub mod plot;
 
 // The crate's own.
-mod case;
-mod compliance_io;
-mod input;
-mod out_dir;
-mod plot;
-#[cfg(test)]
-mod reader_props;
-mod slurm;
-mod sweep_plot;
+mod io;
 
 /// Exit code of a command that finished but whose runs partly failed
 /// (`pfric sweep` without `--allow-failed-runs`).

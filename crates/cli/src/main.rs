@@ -5,7 +5,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use pfric_cli::{calibrate, cycle, film, oil, report, sweep, Exit, EXIT_ERROR};
+use pfric_cli::cmd::{calibrate, cycle, film, oil, report, sweep};
+use pfric_cli::{Exit, EXIT_ERROR};
 
 #[derive(Parser, Debug)]
 #[command(

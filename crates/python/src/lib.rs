@@ -20,10 +20,10 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use pfric_cli::cycle::{balance_warnings, error_chain, run_case, summary_extra, Attempt};
-use pfric_cli::cycle_case::{build, KEYS};
-use pfric_cli::cycle_output::{cycle_csv_header, cycle_row_values, summary_json, SNAPSHOT_COLUMNS};
-use pfric_cli::keys;
+use pfric_cli::case::engine::{build, KEYS};
+use pfric_cli::case::keys;
+use pfric_cli::cmd::cycle::{balance_warnings, error_chain, run_case, summary_extra, Attempt};
+use pfric_cli::output::cycle::{cycle_csv_header, cycle_row_values, summary_json, SNAPSHOT_COLUMNS};
 use pfric_dynamics::cycle::{CycleError, CycleObserver};
 
 create_exception!(
@@ -205,7 +205,7 @@ fn run_cycle(
     let frames = match vtk {
         Some(dir) => {
             std::fs::create_dir_all(dir).map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
-            let written = pfric_cli::vtk::write_vtk(dir, case.engine.case(), &result.rows, &result.snapshots)?;
+            let written = pfric_cli::plot::vtk::write_vtk(dir, case.engine.case(), &result.rows, &result.snapshots)?;
             if every_row {
                 result.snapshots.clear();
             }
@@ -312,9 +312,9 @@ fn cycle<'py>(
 #[pyfunction]
 fn film<'py>(py: Python<'py>, file: PathBuf) -> PyResult<Bound<'py, PyDict>> {
     let solved = py.detach(|| -> anyhow::Result<_> {
-        let case = pfric_cli::film::FilmCase::from_file(&file)?;
+        let case = pfric_cli::cmd::film::FilmCase::from_file(&file)?;
         let (solver, report) =
-            pfric_cli::film::solve_case(&case).map_err(|e| e.context(format!("solving {}", file.display())))?;
+            pfric_cli::cmd::film::solve_case(&case).map_err(|e| e.context(format!("solving {}", file.display())))?;
         let g = solver.grid();
         let x: Vec<f64> = (0..g.nx).map(|i| g.x(i)).collect();
         let y: Vec<f64> = (0..g.ny).map(|j| g.y(j)).collect();
@@ -362,7 +362,7 @@ fn sweep(
             // As the CLI's default: out/<grid name>/.
             None => PathBuf::from("out").join(pfric_sweep::Grid::read(&grid)?.name),
         };
-        let args = pfric_cli::sweep::SweepArgs {
+        let args = pfric_cli::cmd::sweep::SweepArgs {
             action: None,
             grid: Some(grid.clone()),
             out: Some(dir.clone()),
@@ -383,7 +383,7 @@ fn sweep(
             dry_run: false,
         };
         let mut text = Vec::new();
-        pfric_cli::sweep::run(&args, &mut text)?;
+        pfric_cli::cmd::sweep::run(&args, &mut text)?;
         Ok((String::from_utf8_lossy(&text).into_owned(), dir))
     });
     py.check_signals()?;
@@ -397,16 +397,16 @@ fn oil(name: String, temp_c: f64, shear_rate: Option<f64>) -> PyResult<String> {
     if name.eq_ignore_ascii_case("list") {
         return Err(PfricError::new_err("`list` is not an oil: pfric.oils() lists them"));
     }
-    let args = pfric_cli::oil::OilArgs { name, temp_c, shear_rate, cross_m: None, json: true, plot: None };
+    let args = pfric_cli::cmd::oil::OilArgs { name, temp_c, shear_rate, cross_m: None, json: true, plot: None };
     let mut text = Vec::new();
-    pfric_cli::oil::run(&args, &mut text).map_err(to_py)?;
+    pfric_cli::cmd::oil::run(&args, &mut text).map_err(to_py)?;
     Ok(String::from_utf8_lossy(&text).into_owned())
 }
 
 /// `pfric oil list --json`, as its JSON text.
 #[pyfunction]
 fn oils() -> PyResult<String> {
-    let args = pfric_cli::oil::OilArgs {
+    let args = pfric_cli::cmd::oil::OilArgs {
         name: "list".into(),
         temp_c: 100.0,
         shear_rate: None,
@@ -415,7 +415,7 @@ fn oils() -> PyResult<String> {
         plot: None,
     };
     let mut text = Vec::new();
-    pfric_cli::oil::run(&args, &mut text).map_err(to_py)?;
+    pfric_cli::cmd::oil::run(&args, &mut text).map_err(to_py)?;
     Ok(String::from_utf8_lossy(&text).into_owned())
 }
 

@@ -1,5 +1,5 @@
 //! FIT.toml, the calibration file: one registry of its keys (in the form of
-//! the case-key registry, [`crate::keys`]) drives the parsing, the messages
+//! the case-key registry, [`crate::case::keys`]) drives the parsing, the messages
 //! (file, key, accepted range) and the generated key section of
 //! docs/calibrate.md. Reading validates everything once into a [`Fit`]:
 //! every parameter key and every `set` table through the case-key registry,
@@ -11,8 +11,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Context, Result};
 
-use crate::cycle_case::KEYS as CASE_KEYS;
-use crate::keys::{self, Applies, Default, KeySpec, Kind};
+use crate::case::engine::KEYS as CASE_KEYS;
+use crate::case::keys::{self, Applies, Default, KeySpec, Kind};
 
 /// The derived figure `contact_share`: contact friction work over total
 /// friction work of the cycle (summary.json's `friction_work_contact_j` /
@@ -676,7 +676,7 @@ fn figure(whence: &Path, v: &keys::Values) -> Result<String> {
     let Some(f) = v.text_opt("target.figure") else {
         bail!("{}: `target.figure` is missing; it is required for this kind", whence.display());
     };
-    let names = crate::sweep::figure_names();
+    let names = crate::cmd::sweep::figure_names();
     let numeric = names.iter().any(|n| n == f && n != "periodic" && n != "first_attempt");
     if f != CONTACT_SHARE && !numeric {
         bail!(

@@ -12,8 +12,8 @@ use serde_json::{json, Value as Json};
 use super::fit_file::{Fit, TargetKind};
 use super::identify::{analyse, Identifiability};
 use super::optimise::{Evaluation, Evaluator};
-use crate::cycle_case::KEYS;
-use crate::keys;
+use crate::case::engine::KEYS;
+use crate::case::keys;
 use crate::plot::{render, LineChart, Series};
 
 /// The residuals' Jacobian at `best` in the search coordinates, by central
@@ -181,7 +181,7 @@ impl Report<'_> {
             (None, Ok(_)) => Json::Null,
         };
         let calibration = json!({
-            "tool": crate::sweep::tool(), "date": date, "fit_file": fit.file.display().to_string(),
+            "tool": crate::cmd::sweep::tool(), "date": date, "fit_file": fit.file.display().to_string(),
             "base": fit.base.display().to_string(), "optimiser": fit.optimiser, "iterations": self.iterations,
             "termination": self.termination, "points": self.history.len(), "objective": num(self.best.objective),
             "runs_run": self.runs_ran, "runs_reused": self.runs_reused, "wall_s": self.wall_s, "jobs": self.jobs,

@@ -16,10 +16,10 @@ use serde_json::{Map, Value as Json};
 use pfric_dynamics::cycle::Silent;
 use pfric_sweep::{Design, Figure, Figures, Observer, Options, Plan, RunSpec, Runner, Shard, Status};
 
-use crate::cycle_case::{build, KEYS};
-use crate::cycle_output::{summary_json, write_cycle_csv, write_summary_json};
-use crate::keys;
-use crate::out_dir::Staged;
+use crate::case::engine::{build, KEYS};
+use crate::case::keys;
+use crate::io::out_dir::Staged;
+use crate::output::cycle::{summary_json, write_cycle_csv, write_summary_json};
 
 /// One run: the base case's overrides, sorted by key (later ones of a key win).
 #[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -72,7 +72,7 @@ impl Store {
     /// The store in `dir` for runs of `base` (whose read files are hashed too).
     pub fn open(dir: &Path, fit_file: &Path, base: &Path, jobs: usize) -> Result<Store> {
         let values = keys::read(KEYS, base, &[])?;
-        let mut common = format!("{}\n{}\n", crate::sweep::tool(), pfric_sweep::hash_file(base)?);
+        let mut common = format!("{}\n{}\n", crate::cmd::sweep::tool(), pfric_sweep::hash_file(base)?);
         for f in values.files().into_iter().filter(|p| p.is_file()) {
             common.push_str(&pfric_sweep::hash_file(f)?);
             common.push('\n');
@@ -194,7 +194,7 @@ impl Store {
             jobs: self.jobs,
             shard: Shard::ALL,
             resume: false,
-            tool: crate::sweep::tool(),
+            tool: crate::cmd::sweep::tool(),
             files: (self.fit_file.clone(), self.base.clone()),
         };
         let report = pfric_sweep::run(&plan, &figures, &runner, observer, &options)?;
@@ -226,14 +226,14 @@ impl Runner for StoreRunner {
         let values = keys::read(KEYS, &self.base, &key.0).map_err(|e| format!("{e:#}"));
         let outcome = values.and_then(|values| {
             let case = build(&values).map_err(|e| format!("{e:#}"))?;
-            let attempt = crate::cycle::run_case(values, case, &mut Silent);
+            let attempt = crate::cmd::cycle::run_case(values, case, &mut Silent);
             let first = attempt.first_attempt_json();
-            attempt.result.map(|r| (r, first)).map_err(|e| crate::cycle::error_chain(&e))
+            attempt.result.map(|r| (r, first)).map_err(|e| crate::cmd::cycle::error_chain(&e))
         });
         std::fs::create_dir_all(&self.runs_dir).map_err(|e| io(e.into()))?;
         // The hash tells concurrent runs apart; the pid tag lets a later
         // calibration remove the stage of a killed one.
-        let staged = Staged::begin(&target, &crate::out_dir::pid_tag()).map_err(io)?;
+        let staged = Staged::begin(&target, &crate::io::out_dir::pid_tag()).map_err(io)?;
         let dir = staged.path().to_path_buf();
         let mut extra = Map::new();
         extra.insert("overrides".into(), key.0.iter().map(|(k, v)| (k.clone(), Json::from(v.clone()))).collect());

@@ -16,8 +16,8 @@ use pfric_reynolds::flow_factors::PatirCheng;
 use pfric_reynolds::waviness::{WaveProfile, Waviness};
 use pfric_reynolds::{Cavitation, FilmModel, FilmProblem, Grid, NodeField, Smooth, SolverOptions, Storage};
 
-use crate::input::Checker;
-use crate::keys::{self, Applies, Default as D, KeySpec, Kind, SectionNote, Values};
+use crate::case::check::Checker;
+use crate::case::keys::{self, Applies, Default as D, KeySpec, Kind, SectionNote, Values};
 
 const UM: f64 = 1e-6;
 const MM: f64 = 1e-3;

@@ -1,8 +1,17 @@
-//! Reading case files: the film file of `pfric film` ([`film`], its keys in
-//! one registry like the engine case's, `crate::cycle_case`), and what both
-//! readers share.
+//! Reading case files, each through its key registry (one definition per
+//! key drives the parser, `--set`, the sweep axes and the generated docs):
+//! [`keys`] the registry itself, [`engine`] the engine case of `pfric cycle`
+//! and the sweep, [`film`] the film file of `pfric film`, [`compliance`] the
+//! condensed-FE compliance files an engine case names, [`check`] the checks
+//! of values against each other; and what the readers share.
 
+pub(crate) mod check;
+pub(crate) mod compliance;
+pub mod engine;
 pub mod film;
+pub mod keys;
+#[cfg(test)]
+mod reader_props;
 
 use pfric_reynolds::Cavitation;
 

@@ -13,10 +13,10 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use pfric_dynamics::cycle::{run_refining, CycleError, CycleObserver, CycleResult, FirstAttempt};
 
-use crate::cycle_case::{build, KEYS};
-use crate::cycle_output::{summary_json, write_cycle_csv, write_plots, write_snapshots, write_summary_json};
-use crate::keys;
-use crate::out_dir::{pid_tag, Staged};
+use crate::case::engine::{build, KEYS};
+use crate::case::keys;
+use crate::io::out_dir::{pid_tag, Staged};
+use crate::output::cycle::{summary_json, write_cycle_csv, write_plots, write_snapshots, write_summary_json};
 
 /// Arguments of `pfric cycle`.
 #[derive(clap::Args, Debug)]
@@ -84,7 +84,7 @@ pub struct Attempt {
     /// The case file's values, as read (once).
     pub values: keys::Values,
     /// Its case; after a retry, the engine is the finer grid's.
-    pub case: crate::cycle_case::CycleCase,
+    pub case: crate::case::engine::CycleCase,
     /// The outcome.
     pub result: std::result::Result<CycleResult, CycleError>,
     /// After a retry: the first grid and its failure.
@@ -120,10 +120,14 @@ impl Attempt {
 /// Runs a built case (`values` read, `case` built from them), retrying a
 /// deformation-coupling failure on a finer film grid when
 /// `solver.refine_on_failure` is on (dynamics' [`run_refining`]).
-pub fn run_case(values: keys::Values, case: crate::cycle_case::CycleCase, observer: &mut dyn CycleObserver) -> Attempt {
-    let crate::cycle_case::CycleCase { engine, options, name } = case;
+pub fn run_case(
+    values: keys::Values,
+    case: crate::case::engine::CycleCase,
+    observer: &mut dyn CycleObserver,
+) -> Attempt {
+    let crate::case::engine::CycleCase { engine, options, name } = case;
     let run = run_refining(engine, &options, observer);
-    let case = crate::cycle_case::CycleCase { engine: run.engine, options, name };
+    let case = crate::case::engine::CycleCase { engine: run.engine, options, name };
     Attempt { values, case, result: run.result, first_attempt: run.first_attempt }
 }
 
@@ -248,7 +252,7 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
     // The ParaView frames first: with frames at every row, the fields of
     // the rows are kept for them only, not as snapshot files.
     let frames = if args.vtk {
-        let (pvd, n) = crate::vtk::write_vtk(&stage, case.engine.case(), &result.rows, &result.snapshots)
+        let (pvd, n) = crate::plot::vtk::write_vtk(&stage, case.engine.case(), &result.rows, &result.snapshots)
             .with_context(unwritten)?;
         if every_row {
             result.snapshots.clear();
@@ -427,7 +431,7 @@ pub fn error_chain(e: &dyn std::error::Error) -> String {
 
 /// `pfric case-reference`: prints docs/case-reference.md.
 pub fn print_reference(out: &mut dyn Write) -> Result<()> {
-    write!(out, "{}", crate::cycle_case::reference())?;
+    write!(out, "{}", crate::case::engine::reference())?;
     Ok(())
 }
 
@@ -439,7 +443,7 @@ mod tests {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/case-reference.md");
         let on_disk = std::fs::read_to_string(path).expect("docs/case-reference.md exists");
         assert!(
-            on_disk == crate::cycle_case::reference(),
+            on_disk == crate::case::engine::reference(),
             "docs/case-reference.md is stale: regenerate it with `pfric case-reference > docs/case-reference.md`"
         );
     }
@@ -448,7 +452,7 @@ mod tests {
     #[test]
     fn registry_is_well_formed() {
         let mut seen = std::collections::HashSet::new();
-        for k in crate::cycle_case::KEYS {
+        for k in crate::case::engine::KEYS {
             assert!(seen.insert(k.path), "duplicate key {}", k.path);
             assert!(k.path.contains('.') && !k.doc.is_empty() && !k.unit.is_empty(), "{}", k.path);
         }

@@ -1,5 +1,5 @@
 //! Checks of a case file's values against each other (what a key registry,
-//! `crate::keys`, cannot check key by key), with messages that name the
+//! `crate::case::keys`, cannot check key by key), with messages that name the
 //! file, the key, the value and the accepted range.
 
 use std::fmt::Display;

@@ -1,6 +1,6 @@
 //! `pfric sweep GRID.toml [--out DIR] [--jobs N] [--shard K/N] [--resume] [--keep-runs] [--formats svg,png] [--quiet]`
 //! and `pfric sweep merge DIR... [--out DIR] [--formats svg,png]`; `--slurm` and
-//! `pfric sweep status` are in `slurm.rs`.
+//! `pfric sweep status` are in `cmd/slurm.rs`.
 //!
 //! The engine side of the parameter sweep (the generic part is the
 //! `pfric-sweep` crate): the grid's runs are validated against the case-key
@@ -29,11 +29,11 @@ use pfric_sweep::{
     Observer, Options, RunSpec, Runner, Shard, Status, Table,
 };
 
-use crate::cycle_case::{build, CycleCase, KEYS};
-use crate::cycle_output::{summary_json, write_cycle_csv, write_summary_json};
-use crate::keys;
-use crate::out_dir::Staged;
-use crate::sweep_plot::write_sensitivity_plots;
+use crate::case::engine::{build, CycleCase, KEYS};
+use crate::case::keys;
+use crate::io::out_dir::Staged;
+use crate::output::cycle::{summary_json, write_cycle_csv, write_summary_json};
+use crate::plot::sweep::write_sensitivity_plots;
 use crate::{Exit, EXIT_RUNS_FAILED};
 
 /// Arguments of `pfric sweep`.
@@ -103,7 +103,7 @@ pub enum SweepAction {
     Merge(MergeArgs),
     /// Runs done, failed and missing per shard of a sharded or Slurm sweep, read from the run
     /// stores, with the Slurm job states when scontrol is there.
-    Status(crate::slurm::StatusArgs),
+    Status(crate::cmd::slurm::StatusArgs),
 }
 
 /// Arguments of `pfric sweep merge`.
@@ -413,7 +413,7 @@ impl Runner for EngineRunner<'_> {
         let (values, case) = self.keys.take(&run.overrides)?;
         // A coupling failure is retried on a finer film grid (with
         // solver.refine_on_failure); the grid run is in the figures.
-        let attempt = crate::cycle::run_case(values, case, &mut Silent);
+        let attempt = crate::cmd::cycle::run_case(values, case, &mut Silent);
         let (first_json, first_text) = (attempt.first_attempt_json(), attempt.first_attempt_text());
         let grid = attempt.film_grid();
         let result = attempt.result.map_err(|e| match &first_text {
@@ -422,9 +422,9 @@ impl Runner for EngineRunner<'_> {
                 "on the {} x {} film grid: {}; the first attempt, on {first}",
                 grid[0],
                 grid[1],
-                crate::cycle::error_chain(&e)
+                crate::cmd::cycle::error_chain(&e)
             ),
-            None => crate::cycle::error_chain(&e),
+            None => crate::cmd::cycle::error_chain(&e),
         });
         self.keep(run, &result, first_json)?;
         let result = result?;
@@ -553,7 +553,7 @@ fn write_outputs(dir: &Path, manifest: &Manifest, table: &Table, formats: &[Stri
 pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<()> {
     match &args.action {
         Some(SweepAction::Merge(m)) => return run_merge(m, out),
-        Some(SweepAction::Status(s)) => return crate::slurm::run_status(s, out),
+        Some(SweepAction::Status(s)) => return crate::cmd::slurm::run_status(s, out),
         None => {}
     }
     let grid_path = args.grid.as_ref().context("a grid file is required")?;
@@ -567,7 +567,7 @@ pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<()> {
     let keys = EngineKeys::new(&grid.base).with_context(|| format!("{}: the base case", grid_path.display()))?;
     let plan = grid.plan(&keys)?;
     if args.slurm {
-        return crate::slurm::submit(args, grid_path, &grid, &plan, out);
+        return crate::cmd::slurm::submit(args, grid_path, &grid, &plan, out);
     }
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&plan.name));
     if args.check {

@@ -8,10 +8,13 @@
 //! axis labels, optional log axes and several labelled [`Series`]; [`render`]
 //! draws one or more charts side by side into a file whose extension picks
 //! the backend (`.svg` vector, `.png` bitmap). The crank-angle charts and
-//! field maps of a cycle (`crate::cycle_output`) and the tornado chart of a
-//! sweep (`crate::sweep_plot`) are Drawings of their own.
+//! field maps of a cycle (`crate::output::cycle`) and the tornado chart of a
+//! sweep (`crate::plot::sweep`) are Drawings of their own.
 //! Text uses the DejaVu Sans font shipped in `assets/fonts/` (registered once
 //! with plotters' `ab_glyph` loader, so no system font is needed).
+
+pub(crate) mod sweep;
+pub mod vtk;
 
 use std::path::Path;
 
@@ -20,7 +23,7 @@ use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../../../assets/fonts/DejaVuSans.ttf");
 
 /// One labelled curve.
 #[derive(Debug, Clone)]

@@ -33,7 +33,7 @@ use pfric_dynamics::cycle::{CycleRow, EngineCase, Snapshot, Viscosity};
 use pfric_dynamics::liner::SkirtOilTemperature;
 use pfric_dynamics::skirt::Side;
 
-use crate::cycle_output::{check_snapshot, number, snapshot_stem};
+use crate::output::cycle::{check_snapshot, number, snapshot_stem};
 
 /// m to mm.
 const MM_PER_M: f64 = 1e3;

@@ -33,7 +33,7 @@ use serde::{Deserialize, Serialize};
 
 use pfric_sweep::{hash_file, shard_progress, write_atomic, Grid, Manifest, Plan, Shard, ShardProgress};
 
-use crate::sweep::SweepArgs;
+use crate::cmd::sweep::SweepArgs;
 
 /// Format tag of `sweep-slurm.json`.
 const FORMAT: &str = "pfric-slurm/1";
@@ -621,7 +621,7 @@ pub fn submit(args: &SweepArgs, grid_path: &Path, grid: &Grid, plan: &Plan, out:
         }
     }
     // The stores of this split: each must be this grid's (same columns and runs too).
-    let figures = crate::sweep::figure_names();
+    let figures = crate::cmd::sweep::figure_names();
     let standing = slurm_standing(&dir, &rec_new);
     let mut started = !rec_new.submissions.is_empty();
     for (k, s) in (1..=tasks).zip(&standing.shards) {
@@ -632,7 +632,7 @@ pub fn submit(args: &SweepArgs, grid_path: &Path, grid: &Grid, plan: &Plan, out:
                 &figures,
                 (grid_path, &grid.base),
                 Shard { index: k, count: tasks },
-                &crate::sweep::tool(),
+                &crate::cmd::sweep::tool(),
             )?;
             if let Some(why) = mine.mismatch(m, &s.dir) {
                 bail!("cannot run shard {k}/{tasks}: {why}");

@@ -21,11 +21,11 @@ use pfric_dynamics::skirt::{Profile, SkirtGeometry};
 use pfric_dynamics::DynamicsError;
 use pfric_reynolds::waviness::WaveProfile;
 
-use crate::compliance_io::{
+use crate::case::compliance::{
     check_compliance, combine, matrix_unit_line, parse_compliance_csv, parse_dense_matrix, parse_matrix_market,
     parse_node_table, ComplianceUnit, FeCompliance,
 };
-use crate::keys::{Applies, Default as D, KeySpec, Kind, Values};
+use crate::case::keys::{Applies, Default as D, KeySpec, Kind, Values};
 
 const MM: f64 = 1e-3;
 const UM: f64 = 1e-6;
@@ -648,7 +648,7 @@ pub fn build(v: &Values) -> Result<CycleCase> {
 
 /// docs/case-reference.md, generated from [`KEYS`].
 pub fn reference() -> String {
-    crate::keys::reference_markdown(
+    crate::case::keys::reference_markdown(
         "Engine case files (`pfric cycle CASE.toml`)",
         "Every key of an engine case file, generated from the definitions the parser uses \
          (`pfric case-reference` prints this page; a test fails when the two drift apart). \
@@ -684,10 +684,10 @@ mod tests {
         let big = [("film.axial_nodes", "400"), ("film.circumferential_nodes", "400")];
         let mut rigid = sets(&big);
         rigid.push(("compliance.model".into(), "rigid".into()));
-        let v = crate::keys::read(KEYS, &shipped_case(), &rigid).unwrap();
+        let v = crate::case::keys::read(KEYS, &shipped_case(), &rigid).unwrap();
         let case = build(&v).unwrap();
         assert_eq!(case.engine.case().film.axial_nodes * case.engine.case().film.circumferential_nodes, 160_000);
-        let v = crate::keys::read(KEYS, &shipped_case(), &sets(&big)).unwrap();
+        let v = crate::case::keys::read(KEYS, &shipped_case(), &sets(&big)).unwrap();
         let e = build(&v).err().expect("a compliant skirt is limited").to_string();
         assert!(e.contains(&MAX_DENSE_NODES.to_string()), "{e}");
     }
@@ -697,7 +697,7 @@ mod tests {
     /// temperatures), as `pfric sweep` checks them before it runs.
     #[test]
     fn shipped_cases_and_grids_read_and_build() {
-        let v = crate::keys::read(KEYS, &shipped_case(), &[]).unwrap();
+        let v = crate::case::keys::read(KEYS, &shipped_case(), &[]).unwrap();
         build(&v).unwrap();
         let cases = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases");
         let mut grids = vec![cases.join("fig4-39.toml")];
@@ -712,7 +712,7 @@ mod tests {
         assert!(grids.len() >= 19, "{grids:?}");
         for g in grids {
             let grid = pfric_sweep::Grid::read(&g).unwrap();
-            let keys = crate::sweep::EngineKeys::new(&grid.base).unwrap();
+            let keys = crate::cmd::sweep::EngineKeys::new(&grid.base).unwrap();
             grid.plan(&keys).unwrap_or_else(|e| panic!("{}: {e}", g.display()));
         }
     }

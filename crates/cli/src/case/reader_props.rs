@@ -16,8 +16,8 @@ use std::time::Duration;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 
-use crate::cycle_case::{build, read_gas_table, read_profile_table, KEYS};
-use crate::keys;
+use crate::case::engine::{build, read_gas_table, read_profile_table, KEYS};
+use crate::case::keys;
 
 /// Longest a single read may take. Reading and building a case (the
 /// built-in compliance of a 40 x 40 grid included) takes well under a
@@ -224,7 +224,7 @@ fn grid_reader_reads_or_names_file_and_key() {
             .replace("thickness_mm = 5.0           # ESTIMATE\ncoupling = \"newton\"\n", ""),
     )
     .unwrap();
-    let keys = crate::sweep::EngineKeys::new(&base).unwrap();
+    let keys = crate::cmd::sweep::EngineKeys::new(&base).unwrap();
     let axis = (
         case_key(),
         prop_oneof![
@@ -254,7 +254,7 @@ fn grid_reader_reads_or_names_file_and_key() {
             let file = dir.path().join(format!("grid{n}.toml"));
             std::fs::write(&file, &text).unwrap();
             let f = file.clone();
-            let k = crate::sweep::EngineKeys::new(&base).unwrap();
+            let k = crate::cmd::sweep::EngineKeys::new(&base).unwrap();
             let outcome = within("reading a grid", move || {
                 Grid::read(&f).and_then(|g| g.plan(&k).map(|_| ())).map_err(|e| e.to_string()) as Result<(), String>
             });
@@ -308,7 +308,7 @@ fn film_reader_reads_or_names_file_and_key() {
             std::fs::write(&file, &text).unwrap();
             let f = file.clone();
             let outcome = within("reading a film file", move || {
-                crate::film::FilmCase::from_file(&f).map(|_| ()).map_err(|e| format!("{e:#}"))
+                crate::cmd::film::FilmCase::from_file(&f).map(|_| ()).map_err(|e| format!("{e:#}"))
             });
             if let Err(m) = outcome {
                 prop_assert!(names_file_or_set(&m, &file), "no file named: {m}\n{text}");
@@ -367,7 +367,7 @@ fn gas_and_profile_tables_read_or_name_file_and_line() {
 
 #[test]
 fn compliance_readers_read_or_name_file_and_line() {
-    use crate::compliance_io::{
+    use crate::case::compliance::{
         check_compliance, parse_compliance_csv, parse_dense_matrix, parse_matrix_market, ComplianceUnit,
     };
     // A matrix of `n` rows: near a valid compliance (diagonally dominant,
