@@ -16,7 +16,8 @@ use pfric_dynamics::cycle::{run_refining, CycleError, CycleObserver, CycleResult
 use crate::case::engine::{build, KEYS};
 use crate::case::keys;
 use crate::io::out_dir::{pid_tag, Staged};
-use crate::output::cycle::{summary_json, write_cycle_csv, write_plots, write_snapshots, write_summary_json};
+use crate::output::cycle::{summary_json, write_cycle_csv, write_snapshots, write_summary_json};
+use crate::plot::cycle::write_plots;
 
 /// Arguments of `pfric cycle`.
 #[derive(clap::Args, Debug)]

@@ -13,6 +13,7 @@
 //! Text uses the DejaVu Sans font shipped in `assets/fonts/` (registered once
 //! with plotters' `ab_glyph` loader, so no system font is needed).
 
+pub mod cycle;
 pub(crate) mod sweep;
 pub mod vtk;
 
