@@ -149,7 +149,7 @@ fn default_value(spec: &keys::KeySpec) -> Option<Value> {
 /// compliant skirt's dense compliance is nearly all of a built case): a
 /// default 20 x 10 grid's case holds 0.6 MB, so a sweep of a thousand of
 /// them is kept whole, while a grid study of fine film grids, whose cases
-/// hold up to 6 GB each, keeps its runs' read values only and builds each
+/// hold up to 6.4 GB each, keeps its runs' read values only and builds each
 /// case when its run starts (holding every one at once would exhaust the
 /// memory).
 const KEPT_CASES_BYTES: usize = 1 << 30;
@@ -184,7 +184,8 @@ pub(crate) struct EngineKeys {
     waiting: Mutex<Waiting>,
     /// Most bytes of built cases to keep ([`KEPT_CASES_BYTES`]).
     keep_bytes: usize,
-    /// Cases built (by checks and runs): one per run.
+    /// Cases built (by checks and runs): one per run while they fit in
+    /// `keep_bytes`, two for a run past it.
     builds: AtomicUsize,
 }
 
