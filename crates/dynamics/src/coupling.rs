@@ -3,10 +3,18 @@
 //! coupling, its Jacobian `J = I - C (dp/dh + dp_c/dh)` in the compliance
 //! or the stiffness form ([`NewtonJacobian`], [`Stiffness`]), and the
 //! constants of its globalisation (backtracking, Levenberg shift, stall
-//! acceptance, step limiter). The relaxed fixed-point iteration with
+//! acceptance, step limiter), and the iteration itself on one side
+//! ([`SideState::solve_coupled`]). The relaxed fixed-point iteration with
 //! Aitken's rule is the legacy method.
 
+use pfric_contact::GreenwoodTripp;
+use pfric_reynolds::{FilmProblem, NodeField, Start, Storage};
+
 use crate::compliance::ComplianceMatrix;
+use crate::cycle::ode::{contact_pressure, BOUNDARY_PRESSURE};
+use crate::cycle::side::{SideEval, SideState};
+use crate::cycle::{Coupling, CycleCounters, EngineCase};
+use crate::DynamicsError;
 
 /// The Newton coupling rebuilds its Jacobian when the residual falls by less
 /// than this factor in one iteration (a fresh Jacobian gives quadratic
@@ -356,5 +364,283 @@ mod tests {
         one_sided[n] = 1e-10; // row 1, column 0: node 0's column is not zero.
         let c = ComplianceMatrix::from_pressure_based(z, vec![0.0; n], vec![1.0; n], one_sided).unwrap();
         assert!(Stiffness::of(&c).is_none());
+    }
+}
+
+/// Where and how a side's film and deformation are solved together: the
+/// evaluation's time and crank angle, the sliding speed, the transient
+/// film's step (None: the steady start, or a quasi-steady film), whether it
+/// is an output row inside the last step, the step length under which two
+/// times are the same point, and the mid-point viscosity (reported).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct CouplingPoint {
+    pub(crate) t: f64,
+    pub(crate) ca_deg: f64,
+    pub(crate) speed: f64,
+    pub(crate) step: Option<f64>,
+    pub(crate) row: bool,
+    pub(crate) same_point: f64,
+    pub(crate) mu_mid: f64,
+}
+
+impl SideState {
+    /// Solves the side's film with its elastic deformation, `dh = C
+    /// p_total(h0 + dh)`, by the case's coupling: one film solve for a rigid
+    /// skirt; the relaxed fixed-point iteration with Aitken's rule; or
+    /// Newton's method on `G(dh) = C p_total(h0 + dh) - dh` with the
+    /// Jacobian `I - C (dp/dh + dp_c/dh)` ([`NewtonJacobian`], rebuilt by
+    /// [`JacobianReuse`]), backtracking on the residual's max norm, a
+    /// Levenberg shift where Newton's direction leads nowhere, the closing
+    /// limiter, and a stall accepted within [`NEWTON_STALL_FACTOR`] of the
+    /// tolerance. Leaves the converged film, contact and deformation in the
+    /// side's buffers and the wetted area and peak contact pressure in `ev`;
+    /// a coupling that does not converge is [`DynamicsError::Coupling`]
+    /// with the advice for its kind.
+    pub(crate) fn solve_coupled(
+        &mut self,
+        case: &EngineCase,
+        asperities: Option<&GreenwoodTripp>,
+        at: &CouplingPoint,
+        counters: &mut CycleCounters,
+        ev: &mut SideEval,
+    ) -> Result<(), DynamicsError> {
+        let CouplingPoint { t, ca_deg, speed, step, row, mu_mid, .. } = *at;
+        let mesh = &self.mesh;
+        let iterations = match (&self.compliance, case.coupling) {
+            (Some(_), Coupling::FixedPoint { max_iterations, .. } | Coupling::Newton { max_iterations, .. }) => {
+                max_iterations
+            }
+            _ => 1,
+        };
+        let coupled = self.compliance.is_some() && !matches!(case.coupling, Coupling::Rigid);
+        let elastic_squeeze = coupled && case.elastic_squeeze;
+        let mut converged = !coupled;
+        let mut change = 0.0;
+        let mut previous_change = f64::INFINITY;
+        let mut damping = 1.0;
+        let mut levenberg = 0.0;
+        let mut omega = match case.coupling {
+            Coupling::FixedPoint { relaxation, .. } => relaxation,
+            _ => 1.0,
+        };
+        let from = if row { &self.before } else { &self.accepted };
+        for k in 0..self.gap.len() {
+            self.reference_gap[k] = self.gap[k] + from.elastic[k];
+            self.row_rate[k] = self.rate[k] + if elastic_squeeze { self.elastic_rate[k] } else { 0.0 };
+        }
+        // The coupling starts from the last deformation at this time (the
+        // integrator's Newton iterates and Jacobian columns share a
+        // time), else from where the step starts, moved on at the last
+        // step's elastic rate: with the elastic squeeze the deformation
+        // moves at a finite, continuous rate.
+        if coupled && step.is_some() && (t - self.elastic_time).abs() > at.same_point {
+            let dt = step.unwrap_or(0.0);
+            let rate = if elastic_squeeze { dt } else { 0.0 };
+            for k in 0..self.gap.len() {
+                self.elastic[k] = from.elastic[k] + rate * self.elastic_rate[k];
+            }
+        }
+        self.elastic_time = t;
+        // The film's oil is carried from the last accepted step (a
+        // transient JFO step, so a closing, ruptured film fills instead
+        // of expelling oil it does not hold); the squeeze rate is the
+        // rigid motion's plus the elastic deformation's over the step
+        // (for an output row inside an accepted step, that step's).
+        // Before the first step: the steady film at the start.
+        let storage = match step {
+            Some(dt) => Storage::Transient {
+                dt,
+                rate: NodeField::PerNode(if row { &self.row_rate } else { &self.rate }),
+                previous_fraction: &from.fraction,
+                previous_volume: &from.volume,
+                reference_gap: (elastic_squeeze && !row).then_some(self.reference_gap.as_slice()),
+            },
+            None => Storage::Squeeze(NodeField::PerNode(&self.rate)),
+        };
+        // A node deeper in the liner than the contact law reaches, in the
+        // latest iterate: an error if that iterate is the answer.
+        let mut too_deep: Option<(DynamicsError, f64)> = None;
+        for iteration in 0..iterations {
+            // Gap with the current deformation.
+            for k in 0..self.gap.len() {
+                self.total[k] = self.gap[k] + self.elastic[k];
+            }
+            let problem = FilmProblem {
+                gap: &self.total,
+                viscosity: NodeField::PerNode(&self.mu),
+                speed,
+                storage,
+                boundary_pressure: BOUNDARY_PRESSURE,
+                cavitation_pressure: case.film.cavitation_pressure,
+                supply: case.film.oil_film,
+                model: self.model.as_ref(),
+            };
+            let summary = self.solver.solve(&problem, Start::Warm).map_err(|source| DynamicsError::Film {
+                side: mesh.side.name(),
+                ca_deg,
+                source,
+            })?;
+            counters.reynolds_solves += 1;
+            counters.factorizations += summary.stats.numeric_factorizations;
+            counters.coarse_factorizations += summary.stats.coarse_factorizations;
+            counters.film_newton_iterations += summary.stats.newton_iterations;
+            self.film = summary;
+            ev.wetted_area = summary.wetted_area;
+            ev.mu_mid = mu_mid;
+            // Contact pressure from the gap to the crests' mean line, and
+            // its slope (for the Newton coupling).
+            let (peak, deepest) = contact_pressure(
+                self.wavy.as_ref(),
+                asperities,
+                mesh,
+                ca_deg,
+                &self.total,
+                &mut self.contact,
+                &mut self.contact_slope,
+            )?;
+            ev.peak_contact = peak;
+            too_deep = deepest;
+            let Some(c) = &self.compliance else { break };
+            if case.coupling == Coupling::Rigid {
+                break;
+            }
+            let p = self.solver.pressure();
+            for k in 0..self.gap.len() {
+                self.shear[k] = p[k] - BOUNDARY_PRESSURE + self.contact[k];
+            }
+            c.apply(&self.shear, &mut self.elastic_new)
+                .map_err(|source| DynamicsError::Compliance { side: Some(mesh.side), source })?;
+            // Residual of the coupling, G = C p_total(h) - dh.
+            change = 0.0;
+            for k in 0..self.gap.len() {
+                let r = self.elastic_new[k] - self.elastic[k];
+                change = f64::max(change, r.abs());
+                self.elastic_new[k] = r;
+            }
+            counters.coupling_iterations += 1;
+            match case.coupling {
+                Coupling::Rigid => unreachable!("handled above"),
+                Coupling::FixedPoint { relaxation, tolerance, .. } => {
+                    if change <= tolerance {
+                        converged = true;
+                        break;
+                    }
+                    // Aitken's dynamic relaxation (Irons and Tuck 1969):
+                    // the relaxation factor follows the secant of the last
+                    // two residuals, which keeps the iteration stable where
+                    // the contact stiffness makes a fixed factor diverge.
+                    let (mut num, mut den) = (0.0, 0.0);
+                    for k in 0..self.gap.len() {
+                        let dr = self.elastic_new[k] - self.residual_prev[k];
+                        num += self.residual_prev[k] * dr;
+                        den += dr * dr;
+                    }
+                    if iteration > 0 && den > 0.0 {
+                        omega = (-omega * num / den).clamp(0.01 * relaxation, 1.0);
+                    }
+                    for k in 0..self.gap.len() {
+                        let r = self.elastic_new[k];
+                        self.elastic[k] += omega * r;
+                        self.residual_prev[k] = r;
+                    }
+                }
+                Coupling::Newton { tolerance, .. } => {
+                    if change <= tolerance {
+                        converged = true;
+                        break;
+                    }
+                    // Backtracking on the residual (Armijo on its max
+                    // norm): where a node of the film switches between
+                    // full and ruptured, dp/dh jumps and full Newton
+                    // steps can cycle between a few gaps; a step that
+                    // does not lower the residual is halved, from the
+                    // last iterate that did.
+                    let decreased = change <= (1.0 - 1e-4 * damping) * previous_change;
+                    if !decreased && damping > NEWTON_MIN_DAMPING {
+                        damping *= 0.5;
+                        for k in 0..self.gap.len() {
+                            self.elastic[k] = self.residual_prev[k] + damping * self.newton_step[k];
+                        }
+                        continue;
+                    }
+                    if decreased && damping == 1.0 {
+                        levenberg = if levenberg > 4.0 * NEWTON_MIN_LEVENBERG { 0.25 * levenberg } else { 0.0 };
+                    }
+                    if !decreased && change <= NEWTON_STALL_FACTOR * tolerance {
+                        // Even a 1/64 step does not lower the residual:
+                        // the film's discrete solution jumps here (a node
+                        // or two switching between full and ruptured
+                        // shifts the pressure by a finite amount, seen
+                        // as a plateau of the residual just above the
+                        // tolerance). No deformation meets the tolerance;
+                        // this iterate is as close as the film allows.
+                        counters.coupling_stalls += 1;
+                        converged = true;
+                        break;
+                    }
+                    if !decreased {
+                        // Newton's direction leads nowhere from here:
+                        // lean towards the fixed-point direction.
+                        levenberg = (4.0 * levenberg).clamp(NEWTON_MIN_LEVENBERG, NEWTON_MAX_LEVENBERG);
+                        counters.coupling_levenberg += 1;
+                    }
+                    // Only an oil film's elastic squeeze depends on the
+                    // step (a dry film's Jacobian is the contact's).
+                    let squeezing = elastic_squeeze && self.film.oil_volume > 1e-3 * self.film.gap_volume;
+                    if self.jacobian_reuse.must_rebuild(change, previous_change, damping, squeezing, step) {
+                        self.solver
+                            .pressure_gap_jacobian(&problem, &mut self.sensitivity)
+                            .map_err(|source| DynamicsError::Film { side: mesh.side.name(), ca_deg, source })?;
+                        counters.factorizations += 1;
+                        counters.coupling_jacobians += 1;
+                        self.newton = Some(NewtonJacobian::new(
+                            c,
+                            self.stiffness.as_ref(),
+                            &self.sensitivity,
+                            &self.contact_slope,
+                        ));
+                        self.jacobian_reuse.rebuilt(step);
+                    }
+                    let jac = self.newton.as_mut().expect("built above");
+                    // Step: J d = G, with J = I - C (dp/dh + dp_c/dh).
+                    jac.solve(levenberg, &mut self.elastic_new);
+                    let t = closing_limit(&self.total, &self.elastic_new);
+                    for k in 0..self.gap.len() {
+                        self.residual_prev[k] = self.elastic[k];
+                        self.newton_step[k] = t * self.elastic_new[k];
+                        self.elastic[k] += self.newton_step[k];
+                    }
+                    damping = 1.0;
+                    previous_change = change;
+                }
+            }
+        }
+        if !converged {
+            let (coupling, advice) = match case.coupling {
+                Coupling::FixedPoint { .. } => (
+                    "fixed-point",
+                    "the fixed-point iteration diverges once the skirt presses on the liner: use \
+                     compliance.coupling = \"newton\" (or a smaller compliance.relaxation)",
+                ),
+                _ => (
+                    "Newton",
+                    "on a coarse film grid a few nodes can flip between full and ruptured film with \
+                     every iterate; try a finer film grid (film.axial_nodes, film.circumferential_nodes) \
+                     or a larger compliance.tolerance_um",
+                ),
+            };
+            return Err(DynamicsError::Coupling {
+                side: mesh.side.name(),
+                ca_deg,
+                iterations,
+                residual: change,
+                coupling,
+                advice,
+            });
+        }
+        if let Some((e, _)) = too_deep {
+            return Err(e);
+        }
+        Ok(())
     }
 }

@@ -69,9 +69,9 @@ use crate::case::refined_film_nodes;
 use crate::piston::PistonInertia;
 use crate::DynamicsError;
 
-mod ode;
+pub(crate) mod ode;
 mod result;
-mod side;
+pub(crate) mod side;
 
 pub use result::{CycleCounters, CycleError, CycleResult, CycleRow, CycleSummary, FilmBalance, SideRow, Snapshot};
 

@@ -4,16 +4,13 @@
 
 use pfric_contact::{GreenwoodTripp, WavyContact};
 use pfric_reynolds::waviness::WaveProfile;
-use pfric_reynolds::{FilmProblem, FilmSolver, FilmSummary, NodeField, SolverOptions, Start, Storage};
+use pfric_reynolds::{FilmSolver, FilmSummary, SolverOptions};
 
 use super::side::{film_model, BalanceSums, FilmStart, SideEval, SideState};
 use super::{Coupling, CycleCounters, Engine, EngineCase, FilmStorage, MachiningWaviness, SideRow, Thermal, Viscosity};
 use crate::bdf::OdeSystem;
 use crate::compliance::ComplianceMatrix;
-use crate::coupling::{
-    closing_limit, JacobianReuse, NewtonJacobian, Stiffness, NEWTON_MAX_LEVENBERG, NEWTON_MIN_DAMPING,
-    NEWTON_MIN_LEVENBERG, NEWTON_STALL_FACTOR,
-};
+use crate::coupling::{CouplingPoint, JacobianReuse, Stiffness};
 use crate::liner::SkirtOilTemperature;
 use crate::lubricant::Oil;
 use crate::piston::{PistonInertia, PistonLoads};
@@ -71,7 +68,7 @@ pub(crate) const NSTATE: usize = 8;
 
 /// Film pressure at the skirt's edges, gauge, Pa: the crankcase's, the zero
 /// the film's gauge pressures are measured from.
-const BOUNDARY_PRESSURE: f64 = 0.0;
+pub(crate) const BOUNDARY_PRESSURE: f64 = 0.0;
 
 impl<'a> SkirtOde<'a> {
     pub(crate) fn new(engine: &'a Engine, max_dh_over_h: f64) -> Result<Self, DynamicsError> {
@@ -301,242 +298,8 @@ impl<'a> SkirtOde<'a> {
                     }
                 }
             }
-            let iterations = match (&side.compliance, case.coupling) {
-                (Some(_), Coupling::FixedPoint { max_iterations, .. } | Coupling::Newton { max_iterations, .. }) => {
-                    max_iterations
-                }
-                _ => 1,
-            };
-            let coupled = side.compliance.is_some() && !matches!(case.coupling, Coupling::Rigid);
-            let elastic_squeeze = coupled && case.elastic_squeeze;
-            let mut converged = !coupled;
-            let mut change = 0.0;
-            let mut previous_change = f64::INFINITY;
-            let mut damping = 1.0;
-            let mut levenberg = 0.0;
-            let mut omega = match case.coupling {
-                Coupling::FixedPoint { relaxation, .. } => relaxation,
-                _ => 1.0,
-            };
-            let from = if row { &side.before } else { &side.accepted };
-            for k in 0..side.gap.len() {
-                side.reference_gap[k] = side.gap[k] + from.elastic[k];
-                side.row_rate[k] = side.rate[k] + if elastic_squeeze { side.elastic_rate[k] } else { 0.0 };
-            }
-            // The coupling starts from the last deformation at this time (the
-            // integrator's Newton iterates and Jacobian columns share a
-            // time), else from where the step starts, moved on at the last
-            // step's elastic rate: with the elastic squeeze the deformation
-            // moves at a finite, continuous rate.
-            if coupled && step.is_some() && (t - side.elastic_time).abs() > SAME_POINT * self.t_cycle {
-                let dt = step.unwrap_or(0.0);
-                let rate = if elastic_squeeze { dt } else { 0.0 };
-                for k in 0..side.gap.len() {
-                    side.elastic[k] = from.elastic[k] + rate * side.elastic_rate[k];
-                }
-            }
-            side.elastic_time = t;
-            // The film's oil is carried from the last accepted step (a
-            // transient JFO step, so a closing, ruptured film fills instead
-            // of expelling oil it does not hold); the squeeze rate is the
-            // rigid motion's plus the elastic deformation's over the step
-            // (for an output row inside an accepted step, that step's).
-            // Before the first step: the steady film at the start.
-            let storage = match step {
-                Some(dt) => Storage::Transient {
-                    dt,
-                    rate: NodeField::PerNode(if row { &side.row_rate } else { &side.rate }),
-                    previous_fraction: &from.fraction,
-                    previous_volume: &from.volume,
-                    reference_gap: (elastic_squeeze && !row).then_some(side.reference_gap.as_slice()),
-                },
-                None => Storage::Squeeze(NodeField::PerNode(&side.rate)),
-            };
-            // A node deeper in the liner than the contact law reaches, in the
-            // latest iterate: an error if that iterate is the answer.
-            let mut too_deep: Option<(DynamicsError, f64)> = None;
-            for iteration in 0..iterations {
-                // Gap with the current deformation.
-                for k in 0..side.gap.len() {
-                    side.total[k] = side.gap[k] + side.elastic[k];
-                }
-                let problem = FilmProblem {
-                    gap: &side.total,
-                    viscosity: NodeField::PerNode(&side.mu),
-                    speed,
-                    storage,
-                    boundary_pressure: BOUNDARY_PRESSURE,
-                    cavitation_pressure: case.film.cavitation_pressure,
-                    supply: case.film.oil_film,
-                    model: side.model.as_ref(),
-                };
-                let summary = side.solver.solve(&problem, Start::Warm).map_err(|source| DynamicsError::Film {
-                    side: mesh.side.name(),
-                    ca_deg,
-                    source,
-                })?;
-                self.counters.reynolds_solves += 1;
-                self.counters.factorizations += summary.stats.numeric_factorizations;
-                self.counters.coarse_factorizations += summary.stats.coarse_factorizations;
-                self.counters.film_newton_iterations += summary.stats.newton_iterations;
-                side.film = summary;
-                let ev = &mut evals[si];
-                ev.wetted_area = summary.wetted_area;
-                ev.mu_mid = mu_mid;
-                // Contact pressure from the gap to the crests' mean line, and
-                // its slope (for the Newton coupling).
-                let (peak, deepest) = contact_pressure(
-                    side.wavy.as_ref(),
-                    asperities,
-                    mesh,
-                    ca_deg,
-                    &side.total,
-                    &mut side.contact,
-                    &mut side.contact_slope,
-                )?;
-                ev.peak_contact = peak;
-                too_deep = deepest;
-                let Some(c) = &side.compliance else { break };
-                if case.coupling == Coupling::Rigid {
-                    break;
-                }
-                let p = side.solver.pressure();
-                for k in 0..side.gap.len() {
-                    side.shear[k] = p[k] - BOUNDARY_PRESSURE + side.contact[k];
-                }
-                c.apply(&side.shear, &mut side.elastic_new)
-                    .map_err(|source| DynamicsError::Compliance { side: Some(mesh.side), source })?;
-                // Residual of the coupling, G = C p_total(h) - dh.
-                change = 0.0;
-                for k in 0..side.gap.len() {
-                    let r = side.elastic_new[k] - side.elastic[k];
-                    change = f64::max(change, r.abs());
-                    side.elastic_new[k] = r;
-                }
-                self.counters.coupling_iterations += 1;
-                match case.coupling {
-                    Coupling::Rigid => unreachable!("handled above"),
-                    Coupling::FixedPoint { relaxation, tolerance, .. } => {
-                        if change <= tolerance {
-                            converged = true;
-                            break;
-                        }
-                        // Aitken's dynamic relaxation (Irons and Tuck 1969):
-                        // the relaxation factor follows the secant of the last
-                        // two residuals, which keeps the iteration stable where
-                        // the contact stiffness makes a fixed factor diverge.
-                        let (mut num, mut den) = (0.0, 0.0);
-                        for k in 0..side.gap.len() {
-                            let dr = side.elastic_new[k] - side.residual_prev[k];
-                            num += side.residual_prev[k] * dr;
-                            den += dr * dr;
-                        }
-                        if iteration > 0 && den > 0.0 {
-                            omega = (-omega * num / den).clamp(0.01 * relaxation, 1.0);
-                        }
-                        for k in 0..side.gap.len() {
-                            let r = side.elastic_new[k];
-                            side.elastic[k] += omega * r;
-                            side.residual_prev[k] = r;
-                        }
-                    }
-                    Coupling::Newton { tolerance, .. } => {
-                        if change <= tolerance {
-                            converged = true;
-                            break;
-                        }
-                        // Backtracking on the residual (Armijo on its max
-                        // norm): where a node of the film switches between
-                        // full and ruptured, dp/dh jumps and full Newton
-                        // steps can cycle between a few gaps; a step that
-                        // does not lower the residual is halved, from the
-                        // last iterate that did.
-                        let decreased = change <= (1.0 - 1e-4 * damping) * previous_change;
-                        if !decreased && damping > NEWTON_MIN_DAMPING {
-                            damping *= 0.5;
-                            for k in 0..side.gap.len() {
-                                side.elastic[k] = side.residual_prev[k] + damping * side.newton_step[k];
-                            }
-                            continue;
-                        }
-                        if decreased && damping == 1.0 {
-                            levenberg = if levenberg > 4.0 * NEWTON_MIN_LEVENBERG { 0.25 * levenberg } else { 0.0 };
-                        }
-                        if !decreased && change <= NEWTON_STALL_FACTOR * tolerance {
-                            // Even a 1/64 step does not lower the residual:
-                            // the film's discrete solution jumps here (a node
-                            // or two switching between full and ruptured
-                            // shifts the pressure by a finite amount, seen
-                            // as a plateau of the residual just above the
-                            // tolerance). No deformation meets the tolerance;
-                            // this iterate is as close as the film allows.
-                            self.counters.coupling_stalls += 1;
-                            converged = true;
-                            break;
-                        }
-                        if !decreased {
-                            // Newton's direction leads nowhere from here:
-                            // lean towards the fixed-point direction.
-                            levenberg = (4.0 * levenberg).clamp(NEWTON_MIN_LEVENBERG, NEWTON_MAX_LEVENBERG);
-                            self.counters.coupling_levenberg += 1;
-                        }
-                        // Only an oil film's elastic squeeze depends on the
-                        // step (a dry film's Jacobian is the contact's).
-                        let squeezing = elastic_squeeze && side.film.oil_volume > 1e-3 * side.film.gap_volume;
-                        if side.jacobian_reuse.must_rebuild(change, previous_change, damping, squeezing, step) {
-                            side.solver
-                                .pressure_gap_jacobian(&problem, &mut side.sensitivity)
-                                .map_err(|source| DynamicsError::Film { side: mesh.side.name(), ca_deg, source })?;
-                            self.counters.factorizations += 1;
-                            self.counters.coupling_jacobians += 1;
-                            side.newton = Some(NewtonJacobian::new(
-                                c,
-                                side.stiffness.as_ref(),
-                                &side.sensitivity,
-                                &side.contact_slope,
-                            ));
-                            side.jacobian_reuse.rebuilt(step);
-                        }
-                        let jac = side.newton.as_mut().expect("built above");
-                        // Step: J d = G, with J = I - C (dp/dh + dp_c/dh).
-                        jac.solve(levenberg, &mut side.elastic_new);
-                        let t = closing_limit(&side.total, &side.elastic_new);
-                        for k in 0..side.gap.len() {
-                            side.residual_prev[k] = side.elastic[k];
-                            side.newton_step[k] = t * side.elastic_new[k];
-                            side.elastic[k] += side.newton_step[k];
-                        }
-                        damping = 1.0;
-                        previous_change = change;
-                    }
-                }
-            }
-            if !converged {
-                let (coupling, advice) = match case.coupling {
-                    Coupling::FixedPoint { .. } => (
-                        "fixed-point",
-                        "the fixed-point iteration diverges once the skirt presses on the liner: use \
-                         compliance.coupling = \"newton\" (or a smaller compliance.relaxation)",
-                    ),
-                    _ => (
-                        "Newton",
-                        "on a coarse film grid a few nodes can flip between full and ruptured film with \
-                         every iterate; try a finer film grid (film.axial_nodes, film.circumferential_nodes) \
-                         or a larger compliance.tolerance_um",
-                    ),
-                };
-                return Err(DynamicsError::Coupling {
-                    side: mesh.side.name(),
-                    ca_deg,
-                    iterations,
-                    residual: change,
-                    coupling,
-                    advice,
-                });
-            }
-            if let Some((e, _)) = too_deep {
-                return Err(e);
-            }
+            let point = CouplingPoint { t, ca_deg, speed, step, row, same_point: SAME_POINT * self.t_cycle, mu_mid };
+            side.solve_coupled(case, asperities, &point, &mut self.counters, &mut evals[si])?;
             // Resultants: film normal force, contact force, shear and friction.
             let mu_b = case.contact.as_ref().map_or(0.0, |c| c.boundary_friction);
             resultants(side, &case.inertia, mu_b, speed, &mut evals[si]);
@@ -744,7 +507,7 @@ fn thermal_gap(
 /// contact law reaches, the deepest such node's error and gap (an error
 /// if this iterate is the answer).
 #[allow(clippy::too_many_arguments)]
-fn contact_pressure(
+pub(crate) fn contact_pressure(
     wavy: Option<&WavyContact>,
     asperities: Option<&GreenwoodTripp>,
     mesh: &SideMesh,
