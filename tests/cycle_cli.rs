@@ -163,10 +163,7 @@ fn shipped_case_runs_and_writes_its_outputs() {
 /// both ways, since the oil count's step limit, not the error test, sets
 /// most steps). The bound is twice the oil count's closure (1e-3 of the
 /// oil through the film, `MASS_LIMIT`): a run whose friction moved more
-/// would be deciding its answer by its tolerance. A second data point,
-/// not a test: the block gap-sensitivity solve, which only reorders
-/// round-off in the coupling's Jacobian, moved one cycle's friction on
-/// 20 x 10 by 2.4e-4.
+/// would be deciding its answer by its tolerance.
 #[test]
 fn friction_work_does_not_hinge_on_the_integrators_tolerance() {
     let dir = tempfile::tempdir().unwrap();
