@@ -205,23 +205,7 @@ pub fn run(
     let mut ode = SkirtOde::new(engine, options.max_dh_over_h)?;
     let omega = case.omega;
     let t_cycle = 4.0 * std::f64::consts::PI / omega;
-    let atol_rate = options.atol_eccentricity * omega;
-    let bdf_options = BdfOptions {
-        rtol: options.rtol,
-        atol: AbsTol::PerComponent(vec![
-            options.atol_eccentricity,
-            options.atol_eccentricity,
-            atol_rate,
-            atol_rate,
-            options.atol_work,
-            options.atol_work,
-            options.atol_work,
-            options.atol_work,
-        ]),
-        h_max: options.max_step_deg.to_radians() / omega,
-        max_steps: 1_000_000,
-        ..Default::default()
-    };
+    let bdf_options = integrator_options(options, omega);
     // An integrator failure, with the rows of the failing cycle computed so
     // far (taken from `rows`), so that nothing computed is lost.
     let fail =
@@ -303,26 +287,7 @@ pub fn run(
                 ecc.push([y[0], y[1]]);
                 for &s in &options.snapshots_deg {
                     if (s - ca).abs() < 0.5 * step {
-                        for side in &ode.sides {
-                            let g = side.mesh.grid;
-                            cycle_snaps.push(Snapshot {
-                                ca_deg: ca,
-                                side: side.mesh.side,
-                                nx: g.nx,
-                                ny: g.ny,
-                                z: side.mesh.z.clone(),
-                                s: (0..g.ny)
-                                    .map(|j| side.mesh.radius * (side.mesh.theta[j] - side.mesh.side.centre()))
-                                    .collect(),
-                                gap: side.total.clone(),
-                                pressure: side.solver.pressure().to_vec(),
-                                film_fraction: side.solver.film_fraction().to_vec(),
-                                contact_pressure: side.contact.clone(),
-                                shear_stress: (0..g.nx * g.ny)
-                                    .map(|k| -side.solver.shear_stress(k % g.nx, k / g.nx).0)
-                                    .collect(),
-                            });
-                        }
+                        cycle_snaps.extend(ode.sides.iter().map(|side| side.snapshot(ca)));
                     }
                 }
                 observer.progress(cycle, ca);
@@ -392,34 +357,41 @@ pub fn run(
             break;
         }
     }
-    // Cycle figures from the last cycle's rows.
-    let last = result_rows.last().copied().unwrap_or_default();
-    let sides = last.sides;
-    summary.friction_work_hydro = sides[0].work_hydro + sides[1].work_hydro;
-    summary.friction_work_contact = sides[0].work_contact + sides[1].work_contact;
-    summary.friction_work = summary.friction_work_hydro + summary.friction_work_contact;
-    summary.friction_work_thrust = sides[0].work_hydro + sides[0].work_contact;
-    summary.friction_work_antithrust = sides[1].work_hydro + sides[1].work_contact;
-    let displaced = 0.25 * std::f64::consts::PI * case.bore * case.bore * case.crank.stroke_m();
-    summary.fmep = summary.friction_work / displaced;
-    summary.mean_friction_power = summary.friction_work / t_cycle;
-    summary.min_gap = f64::INFINITY;
-    for r in &result_rows {
-        for s in &r.sides {
-            if s.min_gap < summary.min_gap {
-                summary.min_gap = s.min_gap;
-                summary.min_gap_ca_deg = r.ca_deg;
-            }
-            summary.peak_contact_pressure = summary.peak_contact_pressure.max(s.peak_contact_pressure);
-            if s.peak_film_pressure > summary.peak_film_pressure {
-                summary.peak_film_pressure = s.peak_film_pressure;
-                summary.peak_film_pressure_ca_deg = r.ca_deg;
-            }
-        }
-    }
+    summary.add_cycle_figures(&result_rows, case, t_cycle);
     summary.balances = [ode.sides[0].balance.balance(), ode.sides[1].balance.balance()];
-    // Friction takes energy out of the piston: a negative friction work is
-    // a defect of the physics or of the numerics, never a result.
+    check_works(&result_rows.last().copied().unwrap_or_default().sides, options.atol_work)?;
+    let mut counters = ode.counters;
+    counters.warm_start_failures = ode.sides.iter().map(|s| s.solver.counters().warm_start_failures).sum();
+    counters.bdf_steps = bdf_steps;
+    counters.bdf_rejected = bdf_rejected;
+    Ok(CycleResult { rows: result_rows, summary, snapshots, counters, cycle_changes: changes })
+}
+
+/// The integrator's options for `options` at crank speed `omega` (rad/s):
+/// the eccentricities' absolute tolerance, the same per unit time for
+/// their rates, the works' own, and the largest step in time.
+fn integrator_options(options: &CycleOptions, omega: f64) -> BdfOptions {
+    let atol_rate = options.atol_eccentricity * omega;
+    BdfOptions {
+        rtol: options.rtol,
+        atol: AbsTol::PerComponent(vec![
+            options.atol_eccentricity,
+            options.atol_eccentricity,
+            atol_rate,
+            atol_rate,
+            options.atol_work,
+            options.atol_work,
+            options.atol_work,
+            options.atol_work,
+        ]),
+        h_max: options.max_step_deg.to_radians() / omega,
+        max_steps: 1_000_000,
+        ..Default::default()
+    }
+}
+/// Friction takes energy out of the piston: a negative friction work is a
+/// defect of the physics or of the numerics, never a result.
+fn check_works(sides: &[SideRow; 2], atol_work: f64) -> Result<(), CycleError> {
     let works = [
         ("thrust side, hydrodynamic", sides[0].work_hydro),
         ("thrust side, contact", sides[0].work_contact),
@@ -427,15 +399,11 @@ pub fn run(
         ("anti-thrust side, contact", sides[1].work_contact),
     ];
     for (part, work) in works {
-        if work < -options.atol_work {
+        if work < -atol_work {
             return Err(CycleError::NegativeWork { part, work });
         }
     }
-    let mut counters = ode.counters;
-    counters.warm_start_failures = ode.sides.iter().map(|s| s.solver.counters().warm_start_failures).sum();
-    counters.bdf_steps = bdf_steps;
-    counters.bdf_rejected = bdf_rejected;
-    Ok(CycleResult { rows: result_rows, summary, snapshots, counters, cycle_changes: changes })
+    Ok(())
 }
 
 /// What [`run_refining`] gives back: the outcome of the attempt that ran

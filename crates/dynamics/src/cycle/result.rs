@@ -2,6 +2,7 @@
 //! film snapshots, the cycle figures and balances, the work counters, and
 //! the errors a run can end with (keeping the rows computed so far).
 
+use super::EngineCase;
 use crate::bdf::BdfError;
 use crate::skirt::Side;
 use crate::DynamicsError;
@@ -316,6 +317,40 @@ impl CycleError {
                 Some((*cycle, partial_rows))
             }
             CycleError::Input(_) | CycleError::NegativeWork { .. } | CycleError::Cancelled { .. } => None,
+        }
+    }
+}
+
+impl CycleSummary {
+    /// The cycle's figures from its rows: the works (the last row's
+    /// integrals) by kind and side, FMEP over the displaced volume, the mean
+    /// friction power over the cycle's length `t_cycle` (s), and the
+    /// smallest gap, peak contact and peak film pressure with their crank
+    /// angles.
+    pub(crate) fn add_cycle_figures(&mut self, rows: &[CycleRow], case: &EngineCase, t_cycle: f64) {
+        let last = rows.last().copied().unwrap_or_default();
+        let sides = last.sides;
+        self.friction_work_hydro = sides[0].work_hydro + sides[1].work_hydro;
+        self.friction_work_contact = sides[0].work_contact + sides[1].work_contact;
+        self.friction_work = self.friction_work_hydro + self.friction_work_contact;
+        self.friction_work_thrust = sides[0].work_hydro + sides[0].work_contact;
+        self.friction_work_antithrust = sides[1].work_hydro + sides[1].work_contact;
+        let displaced = 0.25 * std::f64::consts::PI * case.bore * case.bore * case.crank.stroke_m();
+        self.fmep = self.friction_work / displaced;
+        self.mean_friction_power = self.friction_work / t_cycle;
+        self.min_gap = f64::INFINITY;
+        for r in rows {
+            for s in &r.sides {
+                if s.min_gap < self.min_gap {
+                    self.min_gap = s.min_gap;
+                    self.min_gap_ca_deg = r.ca_deg;
+                }
+                self.peak_contact_pressure = self.peak_contact_pressure.max(s.peak_contact_pressure);
+                if s.peak_film_pressure > self.peak_film_pressure {
+                    self.peak_film_pressure = s.peak_film_pressure;
+                    self.peak_film_pressure_ca_deg = r.ca_deg;
+                }
+            }
         }
     }
 }

@@ -8,7 +8,7 @@ use pfric_reynolds::flow_factors::PatirCheng;
 use pfric_reynolds::waviness::WavyFilmModel;
 use pfric_reynolds::{FilmModel, FilmSolver, FilmSummary, Smooth};
 
-use super::{FilmBalance, MachiningWaviness, Texture};
+use super::{FilmBalance, MachiningWaviness, Snapshot, Texture};
 use crate::compliance::ComplianceMatrix;
 use crate::coupling::{JacobianReuse, NewtonJacobian, Stiffness};
 use crate::skirt::SideMesh;
@@ -173,3 +173,25 @@ pub(crate) const TABLE_H_REF: f64 = 0.02e-6;
 pub(crate) const TABLE_H_MAX: f64 = 5e-3;
 /// Points of the film-model table.
 pub(crate) const TABLE_POINTS: usize = 8192;
+
+impl SideState {
+    /// The side's film fields at crank angle `ca` (deg): node positions,
+    /// gap, pressure, film fraction, contact pressure and the shear stress
+    /// on the skirt, as the last evaluation left them.
+    pub(crate) fn snapshot(&self, ca: f64) -> Snapshot {
+        let g = self.mesh.grid;
+        Snapshot {
+            ca_deg: ca,
+            side: self.mesh.side,
+            nx: g.nx,
+            ny: g.ny,
+            z: self.mesh.z.clone(),
+            s: (0..g.ny).map(|j| self.mesh.radius * (self.mesh.theta[j] - self.mesh.side.centre())).collect(),
+            gap: self.total.clone(),
+            pressure: self.solver.pressure().to_vec(),
+            film_fraction: self.solver.film_fraction().to_vec(),
+            contact_pressure: self.contact.clone(),
+            shear_stress: (0..g.nx * g.ny).map(|k| -self.solver.shear_stress(k % g.nx, k / g.nx).0).collect(),
+        }
+    }
+}
