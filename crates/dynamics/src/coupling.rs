@@ -370,8 +370,8 @@ mod tests {
 /// Where and how a side's film and deformation are solved together: the
 /// evaluation's time and crank angle, the sliding speed, the transient
 /// film's step (None: the steady start, or a quasi-steady film), whether it
-/// is an output row inside the last step, the step length under which two
-/// times are the same point, and the mid-point viscosity (reported).
+/// is an output row inside the last step, and the step length under which
+/// two times are the same point.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct CouplingPoint {
     pub(crate) t: f64,
@@ -380,7 +380,6 @@ pub(crate) struct CouplingPoint {
     pub(crate) step: Option<f64>,
     pub(crate) row: bool,
     pub(crate) same_point: f64,
-    pub(crate) mu_mid: f64,
 }
 
 impl SideState {
@@ -404,7 +403,7 @@ impl SideState {
         counters: &mut CycleCounters,
         ev: &mut SideEval,
     ) -> Result<(), DynamicsError> {
-        let CouplingPoint { t, ca_deg, speed, step, row, mu_mid, .. } = *at;
+        let CouplingPoint { t, ca_deg, speed, step, row, .. } = *at;
         let mesh = &self.mesh;
         let iterations = match (&self.compliance, case.coupling) {
             (Some(_), Coupling::FixedPoint { max_iterations, .. } | Coupling::Newton { max_iterations, .. }) => {
@@ -486,7 +485,6 @@ impl SideState {
             counters.film_newton_iterations += summary.stats.newton_iterations;
             self.film = summary;
             ev.wetted_area = summary.wetted_area;
-            ev.mu_mid = mu_mid;
             // Contact pressure from the gap to the crests' mean line, and
             // its slope (for the Newton coupling).
             let (peak, deepest) = contact_pressure(

@@ -298,7 +298,8 @@ impl<'a> SkirtOde<'a> {
                     }
                 }
             }
-            let point = CouplingPoint { t, ca_deg, speed, step, row, same_point: SAME_POINT * self.t_cycle, mu_mid };
+            evals[si].mu_mid = mu_mid;
+            let point = CouplingPoint { t, ca_deg, speed, step, row, same_point: SAME_POINT * self.t_cycle };
             side.solve_coupled(case, asperities, &point, &mut self.counters, &mut evals[si])?;
             // Resultants: film normal force, contact force, shear and friction.
             let mu_b = case.contact.as_ref().map_or(0.0, |c| c.boundary_friction);
