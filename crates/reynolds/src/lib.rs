@@ -21,7 +21,7 @@ pub use error::FilmError;
 pub use film_model::{FilmModel, LocalFilm, Smooth};
 pub use grid::Grid;
 pub use solver::{
-    Cavitation, EdgeFlows, FilmProblem, FilmSolver, FilmSummary, NodeField, SolveStats, SolverCounters, SolverOptions,
+    Cavitation, CoupledError, CoupledOptions, CoupledOutcome, EdgeFlows, ElasticFoundation, FilmProblem, FilmSolver, FilmSummary, NodeField, SolveStats, SolverCounters, SolverOptions,
     Start, Storage,
 };
 pub use sparse::LuKernel;

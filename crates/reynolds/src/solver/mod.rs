@@ -89,6 +89,7 @@ use crate::FilmError;
 
 mod assemble;
 mod coarse;
+mod coupled;
 mod fields;
 mod newton;
 mod problem;
@@ -98,6 +99,7 @@ use assemble::System;
 use coarse::Coarse;
 use newton::{newton, solve_linear, Limits, Work, THETA_REGULARISATION};
 
+pub use coupled::{CoupledError, CoupledOptions, CoupledOutcome, ElasticFoundation};
 pub use fields::{EdgeFlows, FilmSummary};
 pub use problem::{Cavitation, FilmProblem, NodeField, SolveStats, SolverCounters, SolverOptions, Start, Storage};
 

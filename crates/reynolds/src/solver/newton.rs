@@ -345,7 +345,7 @@ pub(crate) fn fischer_burmeister(a: f64, b: f64) -> f64 {
 /// Derivatives of [`fischer_burmeister`] in `a` and `b`; at the kink (0, 0)
 /// the element of the generalised Jacobian along the diagonal direction.
 #[inline]
-fn fb_derivatives(a: f64, b: f64) -> (f64, f64) {
+pub(super) fn fb_derivatives(a: f64, b: f64) -> (f64, f64) {
     let r = a.hypot(b);
     if r < 1e-300 {
         let v = 1.0 - std::f64::consts::FRAC_1_SQRT_2;

@@ -47,11 +47,11 @@ const MIN_STEP: f64 = 1e-14;
 pub(super) struct Workspace {
     /// Unknowns (rows) whose residual depends on the gap of each canonical
     /// node; empty for duplicates and for nodes that touch no unknown.
-    footprint: Vec<Vec<usize>>,
+    pub(super) footprint: Vec<Vec<usize>>,
     /// Canonical nodes grouped by colour: no two nodes of a colour share a row.
     colours: Vec<Vec<usize>>,
     /// `dR/dh`, per canonical node in the order of its footprint.
-    d_residual: Vec<Vec<f64>>,
+    pub(super) d_residual: Vec<Vec<f64>>,
     gap: Vec<f64>,
     base: Vec<f64>,
     perturbed: Vec<f64>,
@@ -61,7 +61,7 @@ pub(super) struct Workspace {
 }
 
 impl Workspace {
-    fn new(solver: &FilmSolver) -> Self {
+    pub(super) fn new(solver: &FilmSolver) -> Self {
         let g = solver.grid;
         let (nx, ny) = (g.nx, g.ny);
         let n_nodes = g.len();
@@ -178,12 +178,11 @@ impl FilmSolver {
         result
     }
 
-    fn fill_jacobian(&mut self, pb: &FilmProblem<'_>, ws: &mut Workspace, out: &mut [f64]) -> Result<(), FilmError> {
-        let n_nodes = self.grid.len();
-        let n = self.node_of_unknown.len();
-        let p_scale = self.sys.p_scale;
-        // dR/dh by coloured forward differences at the converged (q, theta).
-        // The row scaling is the solve's (assemble leaves it alone).
+    /// `dR/dh` into `ws.d_residual` by coloured forward differences at the
+    /// iterate `(q, theta)` of the solver, and `R` itself into `ws.base`.
+    /// The row scaling is the solve's (assemble leaves it alone). Leaves the
+    /// assembly at `pb`.
+    pub(super) fn gap_derivative(&mut self, pb: &FilmProblem<'_>, ws: &mut Workspace) {
         self.assemble(pb);
         self.sys.residual(&self.q, &self.th, &mut ws.base);
         for colour in 0..ws.colours.len() {
@@ -204,6 +203,13 @@ impl FilmSolver {
             ws.gap = gap;
         }
         self.assemble(pb);
+    }
+
+    fn fill_jacobian(&mut self, pb: &FilmProblem<'_>, ws: &mut Workspace, out: &mut [f64]) -> Result<(), FilmError> {
+        let n_nodes = self.grid.len();
+        let n = self.node_of_unknown.len();
+        let p_scale = self.sys.p_scale;
+        self.gap_derivative(pb, ws);
         // The Jacobian of the converged active set (as the last Newton step
         // of `newton` with the min function), scaled like the residual.
         let qc = self.p_cav / p_scale;
