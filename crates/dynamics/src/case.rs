@@ -104,7 +104,24 @@ pub enum Coupling {
         tolerance: f64,
         /// Iteration limit per evaluation.
         max_iterations: usize,
+        /// Which Newton system.
+        system: NewtonSystem,
     },
+}
+
+/// Which Newton system the coupling solves at an evaluation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NewtonSystem {
+    /// A film converged at each deformation and Newton's step on the
+    /// deformation alone (cheap: the film's Jacobian is reused across
+    /// iterations and evaluations), handing over to the combined system
+    /// where it does not converge within its budget.
+    NestedThenCombined,
+    /// Film, deformation and contact as one system at every evaluation
+    /// (pfric_reynolds' `solve_with_foundation`): the film's rupture moves
+    /// with the deformation inside each iteration, and a merit function
+    /// decreases at every step.
+    Combined,
 }
 
 /// Film grid and solver settings of each skirt side.

@@ -8,12 +8,13 @@
 //! Aitken's rule is the legacy method.
 
 use pfric_contact::GreenwoodTripp;
-use pfric_reynolds::{FilmProblem, NodeField, Start, Storage};
+use pfric_reynolds::{CoupledError, CoupledOptions, ElasticFoundation, FilmProblem, NodeField, Start, Storage};
 
 use crate::compliance::ComplianceMatrix;
 use crate::cycle::ode::{contact_pressure, BOUNDARY_PRESSURE};
 use crate::cycle::side::{SideEval, SideState};
-use crate::cycle::{Coupling, CycleCounters, EngineCase};
+use crate::cycle::{Coupling, CycleCounters, EngineCase, NewtonSystem};
+use crate::skirt::SideMesh;
 use crate::DynamicsError;
 
 /// The Newton coupling rebuilds its Jacobian when the residual falls by less
@@ -367,6 +368,76 @@ mod tests {
     }
 }
 
+/// Iterations of the nested Newton coupling (a film converged at each
+/// deformation) before the combined system takes over.
+pub(crate) const NESTED_NEWTON_BUDGET: usize = 40;
+
+/// Newton iterations of the combined system (film, deformation and contact
+/// as one system) before it gives up: it converges in 5 to 30 where it
+/// converges at all.
+pub(crate) const COMBINED_MAX_ITERATIONS: usize = 100;
+
+/// A side's skirt under its film, for the combined system: the deformation
+/// `dh = C (p - p_b + p_c(h))` with the contact pressure of the rough wavy
+/// surface (or the asperities) at the total gap.
+struct SkirtFoundation<'a> {
+    compliance: &'a ComplianceMatrix,
+    stiffness: Option<&'a std::sync::Arc<Stiffness>>,
+    wavy: Option<&'a pfric_contact::WavyContact>,
+    asperities: Option<&'a GreenwoodTripp>,
+    mesh: &'a SideMesh,
+    ca_deg: f64,
+    contact: &'a mut [f64],
+    slope: &'a mut [f64],
+    load: &'a mut [f64],
+}
+
+impl ElasticFoundation for SkirtFoundation<'_> {
+    type Error = DynamicsError;
+
+    fn residual(
+        &mut self,
+        pressure: &[f64],
+        gap: &[f64],
+        deformation: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), DynamicsError> {
+        // A node beyond the contact law's reach is an error only if the
+        // answer has it (checked on the answer by the caller).
+        contact_pressure(self.wavy, self.asperities, self.mesh, self.ca_deg, gap, self.contact, self.slope)?;
+        for k in 0..gap.len() {
+            self.load[k] = pressure[k] - BOUNDARY_PRESSURE + self.contact[k];
+        }
+        self.compliance
+            .apply(self.load, out)
+            .map_err(|source| DynamicsError::Compliance { side: Some(self.mesh.side), source })?;
+        for (g, d) in out.iter_mut().zip(deformation) {
+            *g -= d;
+        }
+        Ok(())
+    }
+
+    fn step(&mut self, sensitivity: &[f64], pressure_step: &[f64], residual: &mut [f64]) -> Result<(), DynamicsError> {
+        self.compliance
+            .apply(pressure_step, self.load)
+            .map_err(|source| DynamicsError::Compliance { side: Some(self.mesh.side), source })?;
+        for (r, c) in residual.iter_mut().zip(self.load.iter()) {
+            *r += c;
+        }
+        NewtonJacobian::new(self.compliance, self.stiffness, sensitivity, self.slope).solve(0.0, residual);
+        Ok(())
+    }
+
+    fn compliance_scale(&self) -> f64 {
+        let n = self.compliance.len();
+        self.compliance.as_row_major().chunks(n).map(|row| row.iter().sum::<f64>()).fold(0.0, f64::max)
+    }
+
+    fn step_limit(&self, gap: &[f64], step: &[f64]) -> f64 {
+        closing_limit(gap, step)
+    }
+}
+
 /// Where and how a side's film and deformation are solved together: the
 /// evaluation's time and crank angle, the sliding speed, the transient
 /// film's step (None: the steady start, or a quasi-steady film), whether it
@@ -380,6 +451,12 @@ pub(crate) struct CouplingPoint {
     pub(crate) step: Option<f64>,
     pub(crate) row: bool,
     pub(crate) same_point: f64,
+    /// An output row solved as a step from the accepted step's start (the
+    /// elastic squeeze from the row's own deformation over its own time)
+    /// instead of at that step's elastic rate: the retry of a row whose
+    /// coupling failed, where the rate held fixed leaves the deformation
+    /// free to fold.
+    pub(crate) row_as_step: bool,
 }
 
 impl SideState {
@@ -403,12 +480,15 @@ impl SideState {
         counters: &mut CycleCounters,
         ev: &mut SideEval,
     ) -> Result<(), DynamicsError> {
-        let CouplingPoint { t, ca_deg, speed, step, row, .. } = *at;
+        let CouplingPoint { t, ca_deg, speed, step, row, row_as_step, .. } = *at;
         let mesh = &self.mesh;
         let iterations = match (&self.compliance, case.coupling) {
-            (Some(_), Coupling::FixedPoint { max_iterations, .. } | Coupling::Newton { max_iterations, .. }) => {
-                max_iterations
-            }
+            (Some(_), Coupling::FixedPoint { max_iterations, .. }) => max_iterations,
+            // The nested Newton iteration either converges in a few
+            // iterations or cycles; past its budget the combined system
+            // takes over.
+            (Some(_), Coupling::Newton { system: NewtonSystem::Combined, .. }) => 1,
+            (Some(_), Coupling::Newton { max_iterations, .. }) => max_iterations.min(NESTED_NEWTON_BUDGET),
             _ => 1,
         };
         let coupled = self.compliance.is_some() && !matches!(case.coupling, Coupling::Rigid);
@@ -432,7 +512,7 @@ impl SideState {
         // time), else from where the step starts, moved on at the last
         // step's elastic rate: with the elastic squeeze the deformation
         // moves at a finite, continuous rate.
-        if coupled && step.is_some() && (t - self.elastic_time).abs() > at.same_point {
+        if coupled && step.is_some() && (row_as_step || (t - self.elastic_time).abs() > at.same_point) {
             let dt = step.unwrap_or(0.0);
             let rate = if elastic_squeeze { dt } else { 0.0 };
             for k in 0..self.gap.len() {
@@ -449,16 +529,17 @@ impl SideState {
         let storage = match step {
             Some(dt) => Storage::Transient {
                 dt,
-                rate: NodeField::PerNode(if row { &self.row_rate } else { &self.rate }),
+                rate: NodeField::PerNode(if row && !row_as_step { &self.row_rate } else { &self.rate }),
                 previous_fraction: &from.fraction,
                 previous_volume: &from.volume,
-                reference_gap: (elastic_squeeze && !row).then_some(self.reference_gap.as_slice()),
+                reference_gap: (elastic_squeeze && (!row || row_as_step)).then_some(self.reference_gap.as_slice()),
             },
             None => Storage::Squeeze(NodeField::PerNode(&self.rate)),
         };
         // A node deeper in the liner than the contact law reaches, in the
         // latest iterate: an error if that iterate is the answer.
         let mut too_deep: Option<(DynamicsError, f64)> = None;
+        let mut best_change = f64::INFINITY;
         for iteration in 0..iterations {
             // Gap with the current deformation.
             for k in 0..self.gap.len() {
@@ -516,6 +597,10 @@ impl SideState {
                 self.elastic_new[k] = r;
             }
             counters.coupling_iterations += 1;
+            if change < best_change {
+                best_change = change;
+                self.best_elastic.copy_from_slice(&self.elastic);
+            }
             match case.coupling {
                 Coupling::Rigid => unreachable!("handled above"),
                 Coupling::FixedPoint { relaxation, tolerance, .. } => {
@@ -542,9 +627,14 @@ impl SideState {
                         self.residual_prev[k] = r;
                     }
                 }
-                Coupling::Newton { tolerance, .. } => {
+                Coupling::Newton { tolerance, system, .. } => {
                     if change <= tolerance {
                         converged = true;
+                        break;
+                    }
+                    if system == NewtonSystem::Combined {
+                        // The film solved at the start deformation is the
+                        // combined system's start.
                         break;
                     }
                     // Backtracking on the residual (Armijo on its max
@@ -610,6 +700,72 @@ impl SideState {
                     }
                     damping = 1.0;
                     previous_change = change;
+                }
+            }
+        }
+        if !converged && matches!(case.coupling, Coupling::Newton { .. }) {
+            // The nested iteration saw only the deformation's residual of a
+            // film whose ruptured zone jumps with it; the combined system
+            // moves both together with a merit that decreases (pfric_reynolds'
+            // solve_with_foundation), from the nested iteration's best point.
+            let Coupling::Newton { tolerance, max_iterations, .. } = case.coupling else { unreachable!() };
+            self.elastic.copy_from_slice(&self.best_elastic);
+            let problem = FilmProblem {
+                gap: &self.total,
+                viscosity: NodeField::PerNode(&self.mu),
+                speed,
+                storage,
+                boundary_pressure: BOUNDARY_PRESSURE,
+                cavitation_pressure: case.film.cavitation_pressure,
+                supply: case.film.oil_film,
+                model: self.model.as_ref(),
+            };
+            let mut foundation = SkirtFoundation {
+                compliance: self.compliance.as_ref().expect("coupled"),
+                stiffness: self.stiffness.as_ref(),
+                wavy: self.wavy.as_ref(),
+                asperities,
+                mesh,
+                ca_deg,
+                contact: &mut self.contact,
+                slope: &mut self.contact_slope,
+                load: &mut self.shear,
+            };
+            let options = CoupledOptions { tolerance, max_iterations: max_iterations.min(COMBINED_MAX_ITERATIONS) };
+            counters.coupling_combined += 1;
+            match self.solver.solve_with_foundation(&problem, &self.gap, &mut self.elastic, &mut foundation, options) {
+                Ok(outcome) => {
+                    counters.reynolds_solves += 1;
+                    counters.factorizations += outcome.summary.stats.numeric_factorizations;
+                    counters.combined_iterations += outcome.iterations;
+                    self.film = outcome.summary;
+                    ev.wetted_area = outcome.summary.wetted_area;
+                    for k in 0..self.gap.len() {
+                        self.total[k] = self.gap[k] + self.elastic[k];
+                    }
+                    let (peak, deepest) = contact_pressure(
+                        self.wavy.as_ref(),
+                        asperities,
+                        mesh,
+                        ca_deg,
+                        &self.total,
+                        &mut self.contact,
+                        &mut self.contact_slope,
+                    )?;
+                    ev.peak_contact = peak;
+                    too_deep = deepest;
+                    // The nested Newton's Jacobian belongs to another film.
+                    self.jacobian_reuse = JacobianReuse::default();
+                    converged = true;
+                    change = outcome.residual;
+                }
+                Err(CoupledError::Foundation(e)) => return Err(e),
+                Err(CoupledError::Film(source)) => {
+                    return Err(DynamicsError::Film { side: mesh.side.name(), ca_deg, source })
+                }
+                Err(CoupledError::NotConverged { iterations: spent, deformation_residual, .. }) => {
+                    counters.combined_iterations += spent;
+                    change = deformation_residual;
                 }
             }
         }

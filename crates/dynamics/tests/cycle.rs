@@ -128,7 +128,11 @@ fn quasi_static(coupling: Coupling) -> EngineCase {
     EngineCase { elastic_squeeze: false, ..squeezing(coupling) }
 }
 
-const NEWTON: Coupling = Coupling::Newton { tolerance: 1e-8, max_iterations: 200 };
+const NEWTON: Coupling = Coupling::Newton {
+    tolerance: 1e-8,
+    max_iterations: 200,
+    system: pfric_dynamics::cycle::NewtonSystem::NestedThenCombined,
+};
 const FIXED_POINT: Coupling = Coupling::FixedPoint { relaxation: 0.5, tolerance: 1e-8, max_iterations: 200 };
 
 /// Both couplings solve the same equations (the quasi-static deformation,

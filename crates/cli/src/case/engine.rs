@@ -9,7 +9,7 @@ use pfric_contact::Material;
 use pfric_dynamics::compliance::{EdgeSupport, SkirtShell, MAX_DENSE_NODES};
 use pfric_dynamics::cycle::{
     ComplianceSource, CondensedCompliance, ContactSettings, Coupling, CycleOptions, Engine, EngineCase, FilmSettings,
-    FilmStorage, MachiningWaviness, Texture, Thermal, Viscosity,
+    FilmStorage, MachiningWaviness, NewtonSystem, Texture, Thermal, Viscosity,
 };
 use pfric_dynamics::gas::{CylinderGeometry, CylinderPressure, Interpolation, SingleZoneParams};
 use pfric_dynamics::kinematics::{omega_from_rpm, SliderCrank};
@@ -119,9 +119,9 @@ pub static KEYS: &[KeySpec] = &[
     real("compliance.youngs_gpa", 1.0, 500.0, 1e9, "GPa", D::Real(72.0), "Skirt Young's modulus (built-in model).").when("compliance.model", &["built-in"]),
     real("compliance.poisson", 0.0, 0.5, 1.0, "-", D::Real(0.33), "Skirt Poisson ratio (built-in model).").when("compliance.model", &["built-in"]),
     KeySpec { path: "compliance.side_support", kind: Kind::Choice(&["simply-supported", "clamped"]), unit: "-", default: D::Text("simply-supported"), doc: "How the pin bosses hold the skirt's side edges.", applies: Applies::When("compliance.model", &["built-in"]) },
-    KeySpec { path: "compliance.coupling", kind: Kind::Choice(&["newton", "fixed-point"]), unit: "-", default: D::Text("newton"), doc: "Deformation coupling: `newton` (Ch. 5's combined system, Newton's method with the film's and the contact's linearisation) or `fixed-point` (the legacy relaxed iteration; fails to converge where the skirt presses on the liner).", applies: Applies::Unless("compliance.model", &["rigid"]) },
+    KeySpec { path: "compliance.coupling", kind: Kind::Choice(&["newton", "combined", "fixed-point"]), unit: "-", default: D::Text("newton"), doc: "Deformation coupling: `newton` (Newton's method on the deformation with the converged film's and the contact's linearisation, the film solved at each iterate; where it does not converge within 40 iterations, the combined system takes over), `combined` (Ch. 5's combined system carried to its end: film pressure, film fraction, deformation and contact as one Newton system with a decreasing merit, at every evaluation; slower, for comparison) or `fixed-point` (the legacy relaxed iteration; fails to converge where the skirt presses on the liner).", applies: Applies::Unless("compliance.model", &["rigid"]) },
     real("compliance.relaxation", 0.01, 1.0, 1.0, "-", D::Real(0.5), "Initial relaxation of the fixed-point coupling (then adapted by Aitken's rule).").when("compliance.coupling", &["fixed-point"]),
-    KeySpec { path: "compliance.elastic_squeeze", kind: Kind::Bool, unit: "-", default: D::Bool(true), doc: "The film feels the rate of the skirt's elastic deformation as well as the rigid motion's (MODEL.md Section 4). Needs `film.storage = \"transient\"` and `compliance.coupling = \"newton\"`; `false` is the quasi-static deformation.", applies: Applies::Unless("compliance.model", &["rigid"]) },
+    KeySpec { path: "compliance.elastic_squeeze", kind: Kind::Bool, unit: "-", default: D::Bool(true), doc: "The film feels the rate of the skirt's elastic deformation as well as the rigid motion's (MODEL.md Section 4). Needs `film.storage = \"transient\"` and `compliance.coupling = \"newton\"` or `\"combined\"`; `false` is the quasi-static deformation.", applies: Applies::Unless("compliance.model", &["rigid"]) },
     real("compliance.tolerance_um", 1e-6, 10.0, UM, "um", D::Real(0.001), "Largest change of the elastic gap accepted as converged. Keep it a tenth of `solver.atol_um` or less: the coupling's residual is noise in the integrator's right-hand side, and noise near the integrator's tolerance makes its Newton iterations fail (on the shipped case 0.01 um cost 800 failed iterations and 40 % more film solves per cycle than 0.001 um).").unless("compliance.model", &["rigid"]),
     KeySpec { path: "compliance.max_iterations", kind: Kind::Int { min: 1, max: 10000 }, unit: "-", default: D::Int(200), doc: "Coupling iterations per evaluation.", applies: Applies::Unless("compliance.model", &["rigid"]) },
     KeySpec { path: "thermal.enabled", kind: Kind::Bool, unit: "-", default: D::Bool(false), doc: "Thermal growth of skirt and liner (off in the thesis baseline).", applies: Applies::Always },
@@ -525,9 +525,15 @@ pub fn build(v: &Values) -> Result<CycleCase> {
             tolerance: v.real("compliance.tolerance_um"),
             max_iterations: v.int("compliance.max_iterations") as usize,
         },
+        "combined" => Coupling::Newton {
+            tolerance: v.real("compliance.tolerance_um"),
+            max_iterations: v.int("compliance.max_iterations") as usize,
+            system: NewtonSystem::Combined,
+        },
         _ => Coupling::Newton {
             tolerance: v.real("compliance.tolerance_um"),
             max_iterations: v.int("compliance.max_iterations") as usize,
+            system: NewtonSystem::NestedThenCombined,
         },
     };
     // The FE files of each side (the anti-thrust side takes the thrust

@@ -171,7 +171,7 @@ fn json_number(v: f64) -> Value {
 /// `reynolds_solves`, `factorizations`, `film_newton_iterations`,
 /// `bdf_steps`, `bdf_rejected_steps`, `rhs_evaluations`, `jacobians`,
 /// `coupling_iterations`, `coupling_jacobians`, `coupling_stalls`,
-/// `coupling_levenberg` (totals over the run), and
+/// `coupling_levenberg`, `coupling_combined`, `combined_iterations`, `rows_as_steps` (totals over the run), and
 /// `reynolds_solves_per_cycle`, `factorizations_per_cycle`,
 /// `bdf_steps_per_cycle` (totals over the cycles run), and per side
 /// (`thrust_`, `antithrust_`) the film's balances over the last cycle:
@@ -228,6 +228,9 @@ pub fn summary_json(result: &CycleResult, extra: Map<String, Value>) -> Value {
         ("coupling_jacobians", c.coupling_jacobians),
         ("coupling_stalls", c.coupling_stalls),
         ("coupling_levenberg", c.coupling_levenberg),
+        ("coupling_combined", c.coupling_combined),
+        ("combined_iterations", c.combined_iterations),
+        ("rows_as_steps", c.rows_as_steps),
     ];
     for (key, n) in counts {
         m.insert(key.to_string(), Value::from(n));

@@ -79,7 +79,7 @@ use ode::{side_rows, SkirtOde, NSTATE};
 
 pub use crate::case::{
     ComplianceSource, CondensedCompliance, ContactSettings, Coupling, Engine, EngineCase, FilmSettings, FilmStorage,
-    MachiningWaviness, Texture, Thermal, Viscosity,
+    MachiningWaviness, NewtonSystem, Texture, Thermal, Viscosity,
 };
 
 /// Integration and output settings.

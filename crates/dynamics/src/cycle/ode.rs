@@ -139,6 +139,7 @@ impl<'a> SkirtOde<'a> {
                 jacobian_reuse: JacobianReuse::default(),
                 stiffness,
                 newton_step: vec![0.0; n],
+                best_elastic: vec![0.0; n],
                 accepted: FilmStart::new(n),
                 before: FilmStart::new(n),
                 elastic_rate: vec![0.0; n],
@@ -299,8 +300,26 @@ impl<'a> SkirtOde<'a> {
                 }
             }
             evals[si].mu_mid = mu_mid;
-            let point = CouplingPoint { t, ca_deg, speed, step, row, same_point: SAME_POINT * self.t_cycle };
-            side.solve_coupled(case, asperities, &point, &mut self.counters, &mut evals[si])?;
+            let point = CouplingPoint {
+                t,
+                ca_deg,
+                speed,
+                step,
+                row,
+                same_point: SAME_POINT * self.t_cycle,
+                row_as_step: false,
+            };
+            match side.solve_coupled(case, asperities, &point, &mut self.counters, &mut evals[si]) {
+                Err(DynamicsError::Coupling { .. }) if row && case.elastic_squeeze && step.is_some() => {
+                    // The row at the step's elastic rate has no answer near
+                    // (the deformation, free of its squeeze, folds): solve it
+                    // as a step of its own from the accepted step's start.
+                    self.counters.rows_as_steps += 1;
+                    let point = CouplingPoint { row_as_step: true, ..point };
+                    side.solve_coupled(case, asperities, &point, &mut self.counters, &mut evals[si])?;
+                }
+                r => r?,
+            }
             // Resultants: film normal force, contact force, shear and friction.
             let mu_b = case.contact.as_ref().map_or(0.0, |c| c.boundary_friction);
             resultants(side, &case.inertia, mu_b, speed, &mut evals[si]);

@@ -169,6 +169,15 @@ pub struct CycleCounters {
     /// direction (a Levenberg-Marquardt shift), after a full backtracking
     /// found no lower residual along Newton's.
     pub coupling_levenberg: usize,
+    /// Evaluations whose film and deformation were solved as one system
+    /// (the nested Newton coupling failed there, or the case asks for the
+    /// combined system).
+    pub coupling_combined: usize,
+    /// Newton iterations of the combined system.
+    pub combined_iterations: usize,
+    /// Output rows whose coupling failed at the accepted step's elastic
+    /// rate and were solved as a step of their own from that step's start.
+    pub rows_as_steps: usize,
 }
 
 /// Everything a run produces (the default is an empty result, e.g. to list

@@ -44,6 +44,9 @@ pub(crate) struct SideState {
     pub(crate) stiffness: Option<std::sync::Arc<Stiffness>>,
     /// The Newton coupling's last step (from `residual_prev`), m.
     pub(crate) newton_step: Vec<f64>,
+    /// The nested Newton coupling's deformation of lowest residual, m: where
+    /// the combined system starts when the nested iteration fails.
+    pub(crate) best_elastic: Vec<f64>,
     /// Film fraction, mean gap and elastic deformation at the integrator's
     /// last accepted step: where the transient film's oil content and the
     /// elastic squeeze rate start from.
