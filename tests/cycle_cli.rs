@@ -178,6 +178,31 @@ fn friction_work_does_not_hinge_on_the_integrators_tolerance() {
     assert!(change < 2e-3, "rtol 1e-4: {default} J, 1e-5: {tight} J (change {change:e})");
 }
 
+/// The combined system (film, deformation and contact as one Newton
+/// system at every evaluation) and the nested Newton coupling are two
+/// methods for the same discrete problem: one cycle of the shipped case on
+/// 12 x 6 gives the same friction work and minimum gap from both, to 2e-3
+/// (twice the oil count's closure, the accuracy the run itself has), and
+/// the combined run did solve its evaluations as one system.
+#[test]
+fn the_combined_system_and_the_nested_newton_give_the_same_cycle() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |coupling: &str| {
+        let set = format!("compliance.coupling={coupling}");
+        let s = run_case(dir.path(), coupling, 12, &["--set", &set, "--set", "solver.max_cycles=1"]);
+        // One cycle, by design: the two methods are compared on it.
+        assert_eq!(s["status"], "not-periodic", "{s}");
+        s
+    };
+    let (nested, combined) = (run("newton"), run("combined"));
+    assert!(combined["coupling_combined"].as_u64().unwrap() > 0, "{combined}");
+    assert!(combined["coupling_jacobians"].as_u64().unwrap() == 0, "{combined}");
+    for key in ["friction_work_j", "min_gap_um"] {
+        let (a, b) = (nested[key].as_f64().unwrap(), combined[key].as_f64().unwrap());
+        assert!((a - b).abs() <= 2e-3 * a.abs(), "{key}: nested {a}, combined {b}");
+    }
+}
+
 #[test]
 fn set_overrides_change_the_result() {
     let dir = tempfile::tempdir().unwrap();

@@ -778,9 +778,10 @@ impl SideState {
                 ),
                 _ => (
                     "Newton",
-                    "on a coarse film grid a few nodes can flip between full and ruptured film with \
-                     every iterate; try a finer film grid (film.axial_nodes, film.circumferential_nodes) \
-                     or a larger compliance.tolerance_um",
+                    "nor did the film, deformation and contact solved as one system: a film and \
+                     deformation that fold (no answer near the start) or a grid too coarse for the \
+                     film; try a finer film grid (film.axial_nodes, film.circumferential_nodes), a \
+                     smaller solver.max_step_deg or a larger compliance.tolerance_um",
                 ),
             };
             return Err(DynamicsError::Coupling {
