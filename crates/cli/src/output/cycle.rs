@@ -452,6 +452,9 @@ pub(crate) mod tests {
             coupling_jacobians: 2,
             coupling_stalls: 1,
             coupling_levenberg: 3,
+            coupling_combined: 4,
+            combined_iterations: 9,
+            rows_as_steps: 6,
         };
         CycleResult {
             rows,
@@ -570,6 +573,9 @@ pub(crate) mod tests {
             "coupling_jacobians",
             "coupling_stalls",
             "coupling_levenberg",
+            "coupling_combined",
+            "combined_iterations",
+            "rows_as_steps",
             "cycle_changes_um",
             "thrust_oil_out_mm3",
             "thrust_film_friction_work_j",
@@ -622,6 +628,9 @@ pub(crate) mod tests {
         assert_eq!(json["coupling_jacobians"], 2);
         assert_eq!(json["coupling_stalls"], 1);
         assert_eq!(json["coupling_levenberg"], 3);
+        assert_eq!(json["coupling_combined"], 4);
+        assert_eq!(json["combined_iterations"], 9);
+        assert_eq!(json["rows_as_steps"], 6);
         assert_eq!(json["output_rows"], 73);
         assert_eq!(json["snapshots"], 2);
         let changes = json["cycle_changes_um"].as_array().unwrap();
