@@ -9,7 +9,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use pfric_dynamics::compliance::SkirtShell;
-use pfric_dynamics::cycle::{run, ComplianceSource, Coupling, CycleOptions, Engine, Silent};
+use pfric_dynamics::cycle::{run, ComplianceSource, Coupling, CycleOptions, Engine, NewtonSystem, Silent};
 use pfric_dynamics::reference::waukesha_like;
 
 fn compliant(coupling: Coupling) -> Engine {
@@ -23,7 +23,14 @@ fn cycle(c: &mut Criterion) {
     let options = CycleOptions { max_cycles: 6, ..Default::default() };
     let cases = [
         ("rigid", Engine::new(waukesha_like()).expect("reference engine builds")),
-        ("compliant-newton", compliant(Coupling::Newton { tolerance: 1e-8, max_iterations: 200 })),
+        (
+            "compliant-newton",
+            compliant(Coupling::Newton {
+                tolerance: 1e-8,
+                max_iterations: 200,
+                system: NewtonSystem::NestedThenCombined,
+            }),
+        ),
         (
             "compliant-fixed-point",
             compliant(Coupling::FixedPoint { relaxation: 0.5, tolerance: 1e-8, max_iterations: 200 }),
