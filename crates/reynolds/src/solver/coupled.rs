@@ -251,15 +251,16 @@ impl FilmSolver {
         Ok(CoupledOutcome { summary: self.summarise(&last, stats), iterations, residual })
     }
 
-    /// The merit `psi` at `x` (its q, theta, gap and deformation), filling
+    /// The merit `psi` at `x` (its q, theta, gap and deformation; `deflection`
+    /// is the merit's `c P`, computed once per solve), filling
     /// its residuals and pressures; leaves the assembly at `x.gap`.
     fn coupled_merit<F: ElasticFoundation>(
         &mut self,
         problem: &FilmProblem<'_>,
         x: &mut Iterate,
         foundation: &mut F,
+        deflection: f64,
     ) -> Result<f64, F::Error> {
-        let deflection = foundation.compliance_scale() * self.sys.p_scale;
         let qc = self.p_cav / self.sys.p_scale;
         self.assemble(&FilmProblem { gap: &x.gap, ..*problem });
         self.sys.residual(&x.q, &x.th, &mut x.res);
@@ -308,6 +309,9 @@ impl FilmSolver {
         let p_scale = self.sys.p_scale;
         let qc = self.p_cav / p_scale;
         let qb = self.p_boundary / p_scale;
+        // The merit's scale of the deformation residual, `c P` (module docs):
+        // O(n^2) to form, so once per solve, not per merit evaluation.
+        let deflection = foundation.compliance_scale() * p_scale;
         // Start from the solver's iterate, projected onto the feasible box
         // (as the film's own Fischer-Burmeister phase starts).
         self.assemble(&FilmProblem { gap: &x.gap, ..*problem });
@@ -315,7 +319,7 @@ impl FilmSolver {
             x.q[u] = if self.sys.fixed[u] { qb } else { self.q[u].max(qc) };
             x.th[u] = self.th[u].clamp(0.0, 1.0);
         }
-        let mut psi = self.coupled_merit(problem, x, foundation).map_err(CoupledError::Foundation)?;
+        let mut psi = self.coupled_merit(problem, x, foundation, deflection).map_err(CoupledError::Foundation)?;
         let mut trial = Iterate::new(n, m);
         let (mut ga, mut gb, mut elim) = (vec![0.0; n], vec![0.0; n], vec![true; n]);
         let (mut dq, mut dth, mut z) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
@@ -435,7 +439,9 @@ impl FilmSolver {
                     trial.deformation[k] = x.deformation[k] + t * dd[k];
                     trial.gap[k] = rigid_gap[k] + trial.deformation[k];
                 }
-                let psi_t = self.coupled_merit(problem, &mut trial, foundation).map_err(CoupledError::Foundation)?;
+                let psi_t = self
+                    .coupled_merit(problem, &mut trial, foundation, deflection)
+                    .map_err(CoupledError::Foundation)?;
                 if psi_t <= (1.0 - ARMIJO * t) * psi {
                     psi = psi_t;
                     std::mem::swap(x, &mut trial);
