@@ -378,6 +378,88 @@ impl Multifrontal {
     }
 }
 
+impl Multifrontal {
+    /// Solves `A X = B` in place for `m` right-hand sides at once, stored
+    /// interleaved: `rhs[v * m + r]` is unknown `v` of right-hand side `r`.
+    ///
+    /// The same sweeps as [`Self::solve_in_place`], with every scalar update
+    /// `w_i -= l_ik w_k` done for all `m` columns as one contiguous row
+    /// operation: the factors and index maps are read once for the block
+    /// instead of once per column, and the row operations vectorise. The
+    /// film's gap sensitivity solves one right-hand side per grid node,
+    /// which one column at a time was a fifth of a cycle's time.
+    /// `block_work` is the `max(s) * m` workspace (resized here, so it
+    /// allocates only when `m` grows).
+    pub fn solve_block_in_place(&self, rhs: &mut [f64], m: usize, block_work: &mut Vec<f64>) {
+        assert_eq!(rhs.len(), self.n * m, "the block holds n * m values");
+        let max_s = self.fronts.iter().map(|f| f.s).max().unwrap_or(0);
+        if block_work.len() < max_s * m {
+            block_work.resize(max_s * m, 0.0);
+        }
+        let w = &mut block_work[..];
+        // Forward: L Y = B.
+        for front in &self.fronts {
+            let (f, s) = (front.vars.len(), front.s);
+            let d = &front.factor;
+            for (l, &v) in front.vars[..s].iter().enumerate() {
+                w[l * m..(l + 1) * m].copy_from_slice(&rhs[v * m..(v + 1) * m]);
+            }
+            for k in 0..s {
+                let col = &d[k * f..k * f + f];
+                let (done, rest) = w.split_at_mut((k + 1) * m);
+                let wk = &done[k * m..];
+                for i in k + 1..s {
+                    axpy(-col[i], wk, &mut rest[(i - k - 1) * m..(i - k) * m]);
+                }
+                for (i, &v) in front.vars.iter().enumerate().skip(s) {
+                    axpy(-col[i], wk, &mut rhs[v * m..(v + 1) * m]);
+                }
+            }
+            for (l, &v) in front.vars[..s].iter().enumerate() {
+                rhs[v * m..(v + 1) * m].copy_from_slice(&w[l * m..(l + 1) * m]);
+            }
+        }
+        // Backward: U X = Y.
+        for front in self.fronts.iter().rev() {
+            let (f, s) = (front.vars.len(), front.s);
+            let d = &front.factor;
+            for (l, &v) in front.vars[..s].iter().enumerate() {
+                w[l * m..(l + 1) * m].copy_from_slice(&rhs[v * m..(v + 1) * m]);
+            }
+            for (j, &v) in front.vars[s..].iter().enumerate() {
+                let xj = &rhs[v * m..(v + 1) * m];
+                let col = &d[f * s + j * s..f * s + j * s + s];
+                for i in 0..s {
+                    axpy(-col[i], xj, &mut w[i * m..(i + 1) * m]);
+                }
+            }
+            for k in (0..s).rev() {
+                let col = &d[k * f..k * f + f];
+                let inv = 1.0 / col[k];
+                let (before, from_k) = w.split_at_mut(k * m);
+                let wk = &mut from_k[..m];
+                wk.iter_mut().for_each(|x| *x *= inv);
+                for i in 0..k {
+                    axpy(-col[i], wk, &mut before[i * m..(i + 1) * m]);
+                }
+            }
+            for (l, &v) in front.vars[..s].iter().enumerate() {
+                rhs[v * m..(v + 1) * m].copy_from_slice(&w[l * m..(l + 1) * m]);
+            }
+        }
+    }
+}
+
+/// `y += a x`, elementwise (the compiler vectorises it).
+#[inline]
+fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
+    if a != 0.0 {
+        for (yi, xi) in y.iter_mut().zip(x) {
+            *yi += a * xi;
+        }
+    }
+}
+
 /// Runs of consecutive entries of an increasing map: `(index, value, length)`.
 fn runs(map: &[usize]) -> Vec<(usize, usize, usize)> {
     let mut out: Vec<(usize, usize, usize)> = Vec::new();
@@ -605,6 +687,35 @@ mod tests {
             }
             let bmax = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             assert!(worst <= 1e-12 * bmax * 10.0, "{nx}x{ny} periodic {px}: residual {worst:e}");
+        }
+    }
+
+    /// The block solve solves every one of its right-hand sides: the
+    /// residual of each column against the dense matrix is at round-off
+    /// (the same bound as one column at a time), on plain, periodic and
+    /// thin grids.
+    #[test]
+    fn block_solve_solves_each_column_to_round_off() {
+        for (nx, ny, px) in [(9, 7, false), (24, 10, true), (33, 1, true), (5, 40, false)] {
+            let n = nx * ny;
+            let (cp, ri, vals, coords, dense) = grid_matrix(nx, ny, px);
+            let layout = GridLayout { period_x: px.then_some(nx), period_y: None };
+            let mut mf = Multifrontal::new(n, &cp, &ri, &coords, layout);
+            mf.factorize(&vals).unwrap();
+            let m = 13;
+            let b: Vec<f64> = (0..n * m).map(|k| ((k * 7919) % 101) as f64 - 50.0).collect();
+            let mut x = b.clone();
+            let mut work = Vec::new();
+            mf.solve_block_in_place(&mut x, m, &mut work);
+            let bmax = b.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            for r in 0..m {
+                let mut worst: f64 = 0.0;
+                for row in 0..n {
+                    let ax: f64 = (0..n).map(|c| dense[row + c * n] * x[c * m + r]).sum();
+                    worst = worst.max((ax - b[row * m + r]).abs());
+                }
+                assert!(worst <= 1e-12 * bmax * 10.0, "{nx}x{ny} periodic {px}, column {r}: residual {worst:e}");
+            }
         }
     }
 

@@ -186,6 +186,41 @@ impl SparseLu {
         Ok(())
     }
 
+    /// Solves `A X = B` in place for `m` right-hand sides stored interleaved
+    /// (`rhs[v * m + r]`, unknown `v` of column `r`), with the last
+    /// factorisation; counted as `m` solves. `work` is scratch kept by the
+    /// caller between calls. Errors as [`Self::solve_in_place`].
+    pub fn solve_block_in_place(&mut self, rhs: &mut [f64], m: usize, work: &mut Vec<f64>) -> Result<(), FilmError> {
+        assert!(self.factorized, "solve_block_in_place called without a successful factorisation");
+        let n = self.n;
+        assert_eq!(rhs.len(), n * m, "the block holds n * m values");
+        if self.frontal_active {
+            self.frontal.as_ref().expect("frontal_active implies frontal").solve_block_in_place(rhs, m, work);
+            self.solve_count += m;
+        } else {
+            // faer's LU (the fallback after a small pivot): one column at a time.
+            work.resize(n, 0.0);
+            for r in 0..m {
+                for v in 0..n {
+                    work[v] = rhs[v * m + r];
+                }
+                let mut column = std::mem::take(work);
+                self.solve_in_place(&mut column)?;
+                for v in 0..n {
+                    rhs[v * m + r] = column[v];
+                }
+                *work = column;
+            }
+        }
+        if let Some(index) = rhs.iter().position(|v| !v.is_finite()) {
+            return Err(FilmError::Singular {
+                index: index / m.max(1),
+                hint: "a zero pivot: part of the film has no pressure reference or no conductance",
+            });
+        }
+        Ok(())
+    }
+
     /// Solves `A x = rhs` in place with the last factorisation.
     ///
     /// A non-finite solution (faer's partial pivoting does not report a zero

@@ -323,7 +323,6 @@ impl FilmSolver {
         let mut trial = Iterate::new(n, m);
         let (mut ga, mut gb, mut elim) = (vec![0.0; n], vec![0.0; n], vec![true; n]);
         let (mut dq, mut dth, mut z) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        let mut y = vec![0.0; n * m];
         let mut sensitivity = vec![0.0; m * m];
         let mut dp0 = vec![0.0; m];
         let mut dd = vec![0.0; m];
@@ -389,43 +388,43 @@ impl FilmSolver {
                     dp0[k] = 0.0;
                 }
             }
-            // Y = -J^-1 B column by column, and S = dp/dh from it.
+            // Y = -J^-1 B, one column per node whose gap enters a row, solved
+            // as one block (`block[u * mc + column]`, as the sensitivity does),
+            // and S = dp/dh from it.
+            let mc = ws.columns.len();
+            ws.block.clear();
+            ws.block.resize(n * mc, 0.0);
+            for (column, &j) in ws.columns.iter().enumerate() {
+                for (slot, &u) in ws.footprint[j].iter().enumerate() {
+                    ws.block[u * mc + column] = -ws.d_residual[j][slot];
+                }
+            }
+            self.lu.solve_block_in_place(&mut ws.block, mc, &mut ws.block_work)?;
             sensitivity.iter_mut().for_each(|v| *v = 0.0);
-            for j in 0..m {
-                let col = &mut y[j * n..(j + 1) * n];
-                col.iter_mut().for_each(|v| *v = 0.0);
-                if ws.footprint[j].is_empty() {
+            for k in 0..m {
+                let u = self.unknown_at(k);
+                if u == NONE || self.sys.fixed[u] {
                     continue;
                 }
-                for (slot, &u) in ws.footprint[j].iter().enumerate() {
-                    col[u] = -ws.d_residual[j][slot];
-                }
-                self.lu.solve_in_place(col)?;
-                for k in 0..m {
-                    let u = self.unknown_at(k);
-                    if u != NONE && !self.sys.fixed[u] {
-                        let lin_q = if elim[u] { col[u] } else { gb[u] / ga[u] * col[u] };
-                        sensitivity[j * m + k] = p_scale * lin_q;
-                    }
+                // The pressure unknown's share of the eliminated variable.
+                let to_q = if elim[u] { 1.0 } else { gb[u] / ga[u] };
+                let row = &ws.block[u * mc..(u + 1) * mc];
+                for (column, &j) in ws.columns.iter().enumerate() {
+                    sensitivity[j * m + k] = p_scale * to_q * row[column];
                 }
             }
             // The deformation's step, then the film's.
             dd.copy_from_slice(&x.g);
             foundation.step(&sensitivity, &dp0, &mut dd).map_err(CoupledError::Foundation)?;
-            for (j, &d) in dd.iter().enumerate() {
-                if d == 0.0 || ws.footprint[j].is_empty() {
-                    continue;
-                }
-                let col = &y[j * n..(j + 1) * n];
-                for u in 0..n {
-                    let yu = col[u];
-                    if elim[u] {
-                        dq[u] += d * yu;
-                        dth[u] += d * ga[u] / gb[u] * yu;
-                    } else {
-                        dth[u] += d * yu;
-                        dq[u] += d * gb[u] / ga[u] * yu;
-                    }
+            for u in 0..n {
+                let row = &ws.block[u * mc..(u + 1) * mc];
+                let yu: f64 = ws.columns.iter().zip(row).map(|(&j, &y)| dd[j] * y).sum();
+                if elim[u] {
+                    dq[u] += yu;
+                    dth[u] += ga[u] / gb[u] * yu;
+                } else {
+                    dth[u] += yu;
+                    dq[u] += gb[u] / ga[u] * yu;
                 }
             }
             // Armijo on psi from the foundation's longest step.

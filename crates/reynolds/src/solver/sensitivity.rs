@@ -29,7 +29,8 @@
 //! of assemblies whatever the grid. The film model is then differentiated
 //! exactly as the solver evaluates it (tabulated or not), with no
 //! derivative code per model. `S` itself costs one factorisation and one
-//! pair of triangular solves per node.
+//! pair of triangular solves per node, done for all nodes as one block
+//! (`Multifrontal::solve_block_in_place`).
 
 use super::{Cavitation, FilmProblem, FilmSolver, NONE, THETA_REGULARISATION};
 use crate::FilmError;
@@ -55,7 +56,14 @@ pub(super) struct Workspace {
     gap: Vec<f64>,
     base: Vec<f64>,
     perturbed: Vec<f64>,
-    rhs: Vec<f64>,
+    /// The canonical nodes whose gap enters some row: the columns of `S`
+    /// that are solved for (the others are zero).
+    pub(super) columns: Vec<usize>,
+    /// The block of right-hand sides, one per entry of `columns`,
+    /// interleaved by unknown.
+    pub(super) block: Vec<f64>,
+    /// Scratch of the block solve.
+    pub(super) block_work: Vec<f64>,
     /// Per unknown: whether the node is full (unknown `dp`).
     full: Vec<bool>,
 }
@@ -128,6 +136,7 @@ impl Workspace {
             colour_of[c] = colour;
         }
         let d_residual = footprint.iter().map(|f| vec![0.0; f.len()]).collect();
+        let columns = (0..n_nodes).filter(|&c| !footprint[c].is_empty()).collect();
         Self {
             footprint,
             colours,
@@ -135,7 +144,9 @@ impl Workspace {
             gap: vec![0.0; n_nodes],
             base: vec![0.0; n],
             perturbed: vec![0.0; n],
-            rhs: vec![0.0; n],
+            columns,
+            block: Vec::new(),
+            block_work: Vec::new(),
             full: vec![true; n],
         }
     }
@@ -239,22 +250,24 @@ impl FilmSolver {
         self.lu.factorize()?;
         self.counters.numeric_factorizations += 1;
         out.iter_mut().for_each(|v| *v = 0.0);
-        for j in 0..n_nodes {
-            if ws.footprint[j].is_empty() {
-                continue;
-            }
-            ws.rhs.iter_mut().for_each(|v| *v = 0.0);
+        // One right-hand side per node whose gap enters a row, solved as one
+        // block (`rhs[u * m + column]`).
+        let m = ws.columns.len();
+        ws.block.clear();
+        ws.block.resize(n * m, 0.0);
+        for (column, &j) in ws.columns.iter().enumerate() {
             for (slot, &u) in ws.footprint[j].iter().enumerate() {
                 let rupture_row = cav == Cavitation::Reynolds && !ws.full[u];
-                ws.rhs[u] = if rupture_row { 0.0 } else { -ws.d_residual[j][slot] };
+                ws.block[u * m + column] = if rupture_row { 0.0 } else { -ws.d_residual[j][slot] };
             }
-            self.lu.solve_in_place(&mut ws.rhs)?;
-            let column = &mut out[j * n_nodes..(j + 1) * n_nodes];
-            for (i, dp) in column.iter_mut().enumerate() {
-                let (a, b) = self.grid.canonical(i % self.grid.nx, i / self.grid.nx);
-                let u = self.unknown_of_node[self.grid.index(a, b)];
-                if u != NONE && ws.full[u] && !self.sys.fixed[u] {
-                    *dp = p_scale * ws.rhs[u];
+        }
+        self.lu.solve_block_in_place(&mut ws.block, m, &mut ws.block_work)?;
+        for i in 0..n_nodes {
+            let (a, b) = self.grid.canonical(i % self.grid.nx, i / self.grid.nx);
+            let u = self.unknown_of_node[self.grid.index(a, b)];
+            if u != NONE && ws.full[u] && !self.sys.fixed[u] {
+                for (column, &j) in ws.columns.iter().enumerate() {
+                    out[i + j * n_nodes] = p_scale * ws.block[u * m + column];
                 }
             }
         }
