@@ -44,15 +44,9 @@ impl FilmSolver {
     /// Evaluates the film model at nodes and faces and assembles `A`, `B`, `r0`.
     pub(super) fn assemble(&mut self, pb: &FilmProblem<'_>) {
         let g = self.grid;
-        let g = &g;
-        let (nx, ny) = (g.nx, g.ny);
-        let (dx, dy) = (g.dx(), g.dy());
-        let cav = self.options.cavitation;
-        let jfo = cav == Cavitation::Jfo;
-        let upstream = if pb.speed >= 0.0 { Edge::XStart } else { Edge::XEnd };
         // Node values (duplicates take the canonical node's values).
-        for j in 0..ny {
-            for i in 0..nx {
+        for j in 0..g.ny {
+            for i in 0..g.nx {
                 let k = g.index(i, j);
                 let (ci, cj) = g.canonical(i, j);
                 let c = g.index(ci, cj);
@@ -61,6 +55,40 @@ impl FilmSolver {
                 self.node_film[k] = pb.model.local(pb.gap[c]);
             }
         }
+        self.assemble_from_nodes(pb);
+    }
+
+    /// As [`Self::assemble`], where the gap differs only at the canonical
+    /// nodes marked in `changed` from the gap at which the film model gave
+    /// `base_film` (per node, as `node_film`): the model is evaluated at
+    /// those nodes only. It is a pure function of the gap, so the assembly is
+    /// the full one's to the bit; the gap sensitivity's coloured differences
+    /// change a few nodes per assembly, and the model's lookups were the
+    /// largest share of a cycle's time.
+    pub(super) fn assemble_changed(&mut self, pb: &FilmProblem<'_>, base_film: &[crate::LocalFilm], changed: &[bool]) {
+        let g = self.grid;
+        for j in 0..g.ny {
+            for i in 0..g.nx {
+                let k = g.index(i, j);
+                let (ci, cj) = g.canonical(i, j);
+                let c = g.index(ci, cj);
+                self.gap[k] = pb.gap[c];
+                self.mu[k] = pb.viscosity.at(c);
+                self.node_film[k] = if changed[c] { pb.model.local(pb.gap[c]) } else { base_film[k] };
+            }
+        }
+        self.assemble_from_nodes(pb);
+    }
+
+    /// The assembly from the node values `gap`, `mu` and `node_film`.
+    fn assemble_from_nodes(&mut self, pb: &FilmProblem<'_>) {
+        let g = self.grid;
+        let g = &g;
+        let (nx, ny) = (g.nx, g.ny);
+        let (dx, dy) = (g.dx(), g.dy());
+        let cav = self.options.cavitation;
+        let jfo = cav == Cavitation::Jfo;
+        let upstream = if pb.speed >= 0.0 { Edge::XStart } else { Edge::XEnd };
         // Legacy wetting mask and edge film fractions.
         for k in 0..g.len() {
             self.wetted_mask[k] = match (jfo, pb.supply) {

@@ -33,7 +33,7 @@
 //! (`Multifrontal::solve_block_in_place`).
 
 use super::{Cavitation, FilmProblem, FilmSolver, NONE, THETA_REGULARISATION};
-use crate::FilmError;
+use crate::{FilmError, LocalFilm};
 
 /// Relative gap perturbation of the forward differences: near the square
 /// root of the machine epsilon, so truncation (relative `1e-7` for a film
@@ -66,6 +66,10 @@ pub(super) struct Workspace {
     pub(super) block_work: Vec<f64>,
     /// Per unknown: whether the node is full (unknown `dp`).
     full: Vec<bool>,
+    /// The film model at the unperturbed gap, per node (`node_film`).
+    base_film: Vec<LocalFilm>,
+    /// Per canonical node: whether the current colour perturbs its gap.
+    changed: Vec<bool>,
 }
 
 impl Workspace {
@@ -148,6 +152,8 @@ impl Workspace {
             block: Vec::new(),
             block_work: Vec::new(),
             full: vec![true; n],
+            base_film: Vec::with_capacity(n_nodes),
+            changed: vec![false; n_nodes],
         }
     }
 }
@@ -196,24 +202,28 @@ impl FilmSolver {
     pub(super) fn gap_derivative(&mut self, pb: &FilmProblem<'_>, ws: &mut Workspace) {
         self.assemble(pb);
         self.sys.residual(&self.q, &self.th, &mut ws.base);
+        ws.base_film.clone_from(&self.node_film);
         for colour in 0..ws.colours.len() {
             ws.gap.copy_from_slice(pb.gap);
             for &c in &ws.colours[colour] {
                 ws.gap[c] += (RELATIVE_STEP * pb.gap[c].abs()).max(MIN_STEP);
+                ws.changed[c] = true;
             }
             let gap = std::mem::take(&mut ws.gap);
             let perturbed = FilmProblem { gap: &gap, ..*pb };
-            self.assemble(&perturbed);
+            self.assemble_changed(&perturbed, &ws.base_film, &ws.changed);
             self.sys.residual(&self.q, &self.th, &mut ws.perturbed);
             for &c in &ws.colours[colour] {
                 let step = gap[c] - pb.gap[c];
                 for (slot, &u) in ws.footprint[c].iter().enumerate() {
                     ws.d_residual[c][slot] = (ws.perturbed[u] - ws.base[u]) / step;
                 }
+                ws.changed[c] = false;
             }
             ws.gap = gap;
         }
-        self.assemble(pb);
+        // Back to the unperturbed assembly (no node changed from base_film).
+        self.assemble_changed(pb, &ws.base_film, &ws.changed);
     }
 
     fn fill_jacobian(&mut self, pb: &FilmProblem<'_>, ws: &mut Workspace, out: &mut [f64]) -> Result<(), FilmError> {
