@@ -373,7 +373,7 @@ impl SkirtOde<'_> {
                         continue;
                     }
                     let k = g.index(i, j);
-                    let f = side.model.local(side.total[k]);
+                    let f = side.local_film(k);
                     let stored = f.volume_rate_per_gap * (side.rate[k] * dt + side.total[k] - side.reference_gap[k]);
                     miss += theta[k] * (stored - (f.volume_height - side.accepted.volume[k]));
                     capacity += f.volume_height;
@@ -400,10 +400,10 @@ impl SkirtOde<'_> {
         let mut worst = 0.0f64;
         for side in &self.sides {
             let m = &side.mesh;
-            for (k, h) in side.total.iter().enumerate() {
+            for k in 0..side.total.len() {
                 let w = m.z[k % m.grid.nx] / m.length;
                 let dh = (dt + (db - dt) * w) * m.cos_theta[k];
-                let film = side.model.local(*h).volume_height.max(1e-9);
+                let film = side.local_film(k).volume_height.max(1e-9);
                 worst = worst.max(dh.abs() / film);
             }
         }

@@ -6,7 +6,7 @@ use pfric_contact::WavyContact;
 use pfric_reynolds::film_model::Tabulated;
 use pfric_reynolds::flow_factors::PatirCheng;
 use pfric_reynolds::waviness::WavyFilmModel;
-use pfric_reynolds::{FilmModel, FilmSolver, FilmSummary, Smooth};
+use pfric_reynolds::{FilmModel, FilmSolver, FilmSummary, LocalFilm, Smooth};
 
 use super::{FilmBalance, MachiningWaviness, Snapshot, Texture};
 use crate::compliance::ComplianceMatrix;
@@ -178,6 +178,20 @@ pub(crate) const TABLE_H_MAX: f64 = 5e-3;
 pub(crate) const TABLE_POINTS: usize = 8192;
 
 impl SideState {
+    /// The film model at node `k` of the total gap `total`: the solver's own
+    /// evaluation where its last assembly was at that gap (the step
+    /// controls read every node after every evaluation, and the model's
+    /// lookups are a large share of a cycle), else evaluated here. The
+    /// model is a pure function of the gap, so both give the same bits.
+    pub(crate) fn local_film(&self, k: usize) -> LocalFilm {
+        let h = self.total[k];
+        if self.solver.gap()[k] == h {
+            self.solver.node_films()[k]
+        } else {
+            self.model.local(h)
+        }
+    }
+
     /// The side's film fields at crank angle `ca` (deg): node positions,
     /// gap, pressure, film fraction, contact pressure and the shear stress
     /// on the skirt, as the last evaluation left them.

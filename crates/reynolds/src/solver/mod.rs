@@ -349,6 +349,13 @@ impl FilmSolver {
         &self.gap
     }
 
+    /// The film model's coefficients per node at the gap of the last
+    /// assembly ([`Self::gap`]): a caller that needs them at that gap reads
+    /// them here instead of evaluating the model again.
+    pub fn node_films(&self) -> &[LocalFilm] {
+        &self.node_film
+    }
+
     /// Film fraction and mean gap (`volume_height`) per node of the last
     /// solve: the `previous_fraction` and `previous_volume` of the next
     /// [`Storage::Transient`] step. Their product is the oil per unit area.
