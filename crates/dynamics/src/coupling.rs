@@ -540,6 +540,7 @@ impl SideState {
         // latest iterate: an error if that iterate is the answer.
         let mut too_deep: Option<(DynamicsError, f64)> = None;
         let mut best_change = f64::INFINITY;
+        let mut last_stats = None;
         for iteration in 0..iterations {
             // Gap with the current deformation.
             for k in 0..self.gap.len() {
@@ -555,17 +556,18 @@ impl SideState {
                 supply: case.film.oil_film,
                 model: self.model.as_ref(),
             };
-            let summary = self.solver.solve(&problem, Start::Warm).map_err(|source| DynamicsError::Film {
+            // The summary (friction, dissipation, flows) is formed once,
+            // for the last solve, after the iteration.
+            let stats = self.solver.solve_state(&problem, Start::Warm).map_err(|source| DynamicsError::Film {
                 side: mesh.side.name(),
                 ca_deg,
                 source,
             })?;
             counters.reynolds_solves += 1;
-            counters.factorizations += summary.stats.numeric_factorizations;
-            counters.coarse_factorizations += summary.stats.coarse_factorizations;
-            counters.film_newton_iterations += summary.stats.newton_iterations;
-            self.film = summary;
-            ev.wetted_area = summary.wetted_area;
+            counters.factorizations += stats.numeric_factorizations;
+            counters.coarse_factorizations += stats.coarse_factorizations;
+            counters.film_newton_iterations += stats.newton_iterations;
+            last_stats = Some(stats);
             // Contact pressure from the gap to the crests' mean line, and
             // its slope (for the Newton coupling).
             let (peak, deepest) = contact_pressure(
@@ -674,7 +676,8 @@ impl SideState {
                     }
                     // Only an oil film's elastic squeeze depends on the
                     // step (a dry film's Jacobian is the contact's).
-                    let squeezing = elastic_squeeze && self.film.oil_volume > 1e-3 * self.film.gap_volume;
+                    let (oil_volume, gap_volume) = self.solver.film_volumes();
+                    let squeezing = elastic_squeeze && oil_volume > 1e-3 * gap_volume;
                     if self.jacobian_reuse.must_rebuild(change, previous_change, damping, squeezing, step) {
                         self.solver
                             .pressure_gap_jacobian(&problem, &mut self.sensitivity)
@@ -702,6 +705,22 @@ impl SideState {
                     previous_change = change;
                 }
             }
+        }
+        if let Some(stats) = last_stats {
+            // The last solve's gap: the iteration sets the total gap only
+            // before each solve.
+            let problem = FilmProblem {
+                gap: &self.total,
+                viscosity: NodeField::PerNode(&self.mu),
+                speed,
+                storage,
+                boundary_pressure: BOUNDARY_PRESSURE,
+                cavitation_pressure: case.film.cavitation_pressure,
+                supply: case.film.oil_film,
+                model: self.model.as_ref(),
+            };
+            self.film = self.solver.summary(&problem, stats);
+            ev.wetted_area = self.film.wetted_area;
         }
         if !converged && matches!(case.coupling, Coupling::Newton { .. }) {
             // The nested iteration saw only the deformation's residual of a

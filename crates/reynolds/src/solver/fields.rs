@@ -383,17 +383,32 @@ impl FilmSolver {
                     s.storage_rate += rate;
                     let k = g.index(i, j);
                     s.squeeze_power -= (self.p_node[k] - pb.boundary_pressure) * rate;
-                    let u = self.unknown_of_node[k];
-                    if u != NONE && !self.sys.fixed[u] {
-                        let theta = if jfo { self.th[u] } else { 1.0 };
-                        s.oil_volume += self.area[u] * theta * self.node_film[k].volume_height;
-                        s.gap_volume += self.area[u] * self.node_film[k].volume_height;
-                    }
                 }
             }
         }
+        (s.oil_volume, s.gap_volume) = self.volumes();
         s.friction_power = -s.friction_moving * pb.speed;
         s
+    }
+
+    /// The oil in the film and the volume of its gap over the unknowns that
+    /// are solved for, m^3.
+    pub(super) fn volumes(&self) -> (f64, f64) {
+        let g = &self.grid;
+        let jfo = self.options.cavitation == Cavitation::Jfo;
+        let (mut oil, mut gap) = (0.0, 0.0);
+        for j in 0..g.ny {
+            for i in 0..g.nx {
+                let k = g.index(i, j);
+                let u = self.unknown_of_node[k];
+                if g.canonical(i, j) == (i, j) && u != NONE && !self.sys.fixed[u] {
+                    let theta = if jfo { self.th[u] } else { 1.0 };
+                    oil += self.area[u] * theta * self.node_film[k].volume_height;
+                    gap += self.area[u] * self.node_film[k].volume_height;
+                }
+            }
+        }
+        (oil, gap)
     }
 
     fn add_edge_flow(&self, flows: &mut EdgeFlows, ka: usize, kb: usize, q_ab: f64) {

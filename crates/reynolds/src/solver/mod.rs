@@ -394,6 +394,17 @@ impl FilmSolver {
 
     /// Solves one film problem.
     pub fn solve(&mut self, problem: &FilmProblem<'_>, start: Start) -> Result<FilmSummary, FilmError> {
+        let stats = self.solve_state(problem, start)?;
+        Ok(self.summarise(problem, stats))
+    }
+
+    /// Solves one film problem as [`Self::solve`] does, without forming its
+    /// [`FilmSummary`]: the pressure and film fraction are in
+    /// [`Self::pressure`] and [`Self::film_fraction`], and
+    /// [`Self::summary`] forms the summary later. An iteration that solves
+    /// the film several times per answer (the elastic coupling) needs only
+    /// the last solve's friction, dissipation and flows.
+    pub fn solve_state(&mut self, problem: &FilmProblem<'_>, start: Start) -> Result<SolveStats, FilmError> {
         self.validate(problem)?;
         let before = (self.lu.numeric_count, self.lu.symbolic_count);
         let old_scale = self.sys.p_scale;
@@ -494,13 +505,13 @@ impl FilmSolver {
                 let _ = spent;
                 let used = (self.lu.numeric_count - before.0, self.lu.symbolic_count - before.1);
                 self.has_state = false;
-                let mut summary = self.solve(problem, Start::Cold)?;
-                summary.stats.numeric_factorizations += used.0;
-                summary.stats.symbolic_factorizations += used.1;
+                let mut stats = self.solve_state(problem, Start::Cold)?;
+                stats.numeric_factorizations += used.0;
+                stats.symbolic_factorizations += used.1;
                 self.counters.numeric_factorizations += used.0;
                 self.counters.symbolic_factorizations += used.1;
                 self.counters.warm_start_failures += 1;
-                return Ok(summary);
+                return Ok(stats);
             }
             Err(e) => return Err(e),
         };
@@ -516,7 +527,21 @@ impl FilmSolver {
         self.counters.newton_iterations += iterations;
         self.counters.numeric_factorizations += stats.numeric_factorizations;
         self.counters.symbolic_factorizations += stats.symbolic_factorizations;
-        Ok(self.summarise(problem, stats))
+        Ok(stats)
+    }
+
+    /// The [`FilmSummary`] of the last [`Self::solve_state`], which solved
+    /// `problem` and reported `stats`. Gap sensitivities
+    /// ([`Self::pressure_gap_jacobian`]) in between leave it as it was.
+    pub fn summary(&self, problem: &FilmProblem<'_>, stats: SolveStats) -> FilmSummary {
+        self.summarise(problem, stats)
+    }
+
+    /// The oil in the film and the volume its gap holds, m^3, of the last
+    /// solve: [`FilmSummary::oil_volume`] and [`FilmSummary::gap_volume`]
+    /// without the rest of the summary.
+    pub fn film_volumes(&self) -> (f64, f64) {
+        self.volumes()
     }
 
     /// Solves the film an instant after it stood steady at this gap, for a
