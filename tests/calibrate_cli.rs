@@ -1,5 +1,7 @@
 //! `pfric calibrate` (issue 14, docs/calibrate.md): known parameters are
-//! recovered from synthetic measurements pfric made with them, a parameter
+//! recovered from synthetic measurements pfric made with them (a friction
+//! force, power and minimum-gap trace and a summary figure), a relation
+//! between two runs moves a fit to where it holds, a parameter
 //! no target depends on is named not identifiable, a killed calibration
 //! resumes on its finished runs and follows the same path, and bad FIT.toml
 //! inputs are refused naming the file, the key and the accepted range.
@@ -9,8 +11,8 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use serde_json::Value;
 use crate::common::sweep_grid::{base_case, ok, pfric, refused, COARSE_RIGID, COARSE_RIGID_SET};
+use serde_json::Value;
 
 /// The clearance and oil film the synthetic measurements are made with.
 const TRUE_CLEARANCE_UM: f64 = 40.0;
@@ -30,20 +32,32 @@ fn truth_run(dir: &Path, sets: &[&str]) -> PathBuf {
 /// The friction-force trace (both sides, hydrodynamic plus contact) of a
 /// cycle.csv, every 10 degrees, as a measured trace file.
 fn write_trace(cycle_csv: &Path, trace: &Path) {
+    write_trace_of(cycle_csv, trace, "friction_force_n");
+}
+
+/// A measured trace file of `quantity` from a cycle.csv, every 10 degrees,
+/// as docs/calibrate.md defines it: the friction force or power summed over
+/// both sides, or the smaller of the two sides' minimum gaps.
+fn write_trace_of(cycle_csv: &Path, trace: &Path, quantity: &str) {
     let mut rdr = csv::Reader::from_path(cycle_csv).unwrap();
     let h: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
     let col = |n: &str| h.iter().position(|c| c == n).unwrap();
-    let cols: Vec<usize> = ["thrust_", "antithrust_"]
-        .iter()
-        .flat_map(|s| [col(&format!("{s}hydro_friction_n")), col(&format!("{s}contact_friction_n"))])
-        .collect();
-    let mut text = String::from("ca_deg,friction_force_n\n");
+    let (columns, smaller): (&[&str], bool) = match quantity {
+        "friction_force_n" => (&["hydro_friction_n", "contact_friction_n"], false),
+        "friction_power_w" => (&["friction_power_w"], false),
+        "min_gap_um" => (&["min_gap_um"], true),
+        other => panic!("no trace quantity {other}"),
+    };
+    let cols: Vec<usize> =
+        ["thrust_", "antithrust_"].iter().flat_map(|s| columns.iter().map(move |c| col(&format!("{s}{c}")))).collect();
+    let mut text = format!("ca_deg,{quantity}\n");
     for rec in rdr.records() {
         let rec = rec.unwrap();
         let ca: f64 = rec[0].parse().unwrap();
         if ca % 10.0 == 0.0 && ca < 720.0 {
-            let f: f64 = cols.iter().map(|&c| rec[c].parse::<f64>().unwrap()).sum();
-            text.push_str(&format!("{ca},{f}\n"));
+            let values = cols.iter().map(|&c| rec[c].parse::<f64>().unwrap());
+            let v = if smaller { values.fold(f64::INFINITY, f64::min) } else { values.sum() };
+            text.push_str(&format!("{ca},{v}\n"));
         }
     }
     std::fs::write(trace, text).unwrap();
@@ -122,6 +136,107 @@ fn recovers_a_known_clearance_from_synthetic_measurements() {
     // Every point's runs are in the run store, one folder per distinct input hash.
     let runs = std::fs::read_dir(out.join("runs")).unwrap().count();
     assert_eq!(runs as u64, c["runs_run"].as_u64().unwrap(), "{c}");
+}
+
+/// The clearance is recovered from the other two trace quantities, a
+/// friction-power trace and a minimum-gap trace of one cycle that pfric made
+/// at 40 um, starting at 60 um: within three reported deviations, as above,
+/// and at the best point each trace's misfit is a small part of its
+/// uncertainty (the data are exact but for the 4 decimals of cycle.csv), so
+/// each was compared with the same quantity of the run (a power read as a
+/// force, or the two sides' gaps summed, would leave a misfit of many
+/// deviations).
+#[test]
+fn recovers_a_known_clearance_from_power_and_minimum_gap_traces() {
+    let tmp = tempfile::tempdir().unwrap();
+    let film = format!("oil.film_um={TRUE_FILM_UM}");
+    let clearance = format!("skirt.clearance_um={TRUE_CLEARANCE_UM}");
+    let truth = truth_run(&tmp.path().join("truth"), &[&clearance, &film]);
+    write_trace_of(&truth.join("cycle.csv"), &tmp.path().join("power.csv"), "friction_power_w");
+    write_trace_of(&truth.join("cycle.csv"), &tmp.path().join("gap.csv"), "min_gap_um");
+    let fit = tmp.path().join("fit.toml");
+    std::fs::write(
+        &fit,
+        format!(
+            "{}oil.film_um = {TRUE_FILM_UM}\n\
+             [[parameter]]\nkey = \"skirt.clearance_um\"\nmin = 20.0\nmax = 80.0\nstart = 60.0\n\
+             [[target]]\nname = \"power\"\nkind = \"trace\"\nfile = \"power.csv\"\n\
+             quantity = \"friction_power_w\"\nuncertainty = 20.0\n\
+             [[target]]\nname = \"gap\"\nkind = \"trace\"\nfile = \"gap.csv\"\n\
+             quantity = \"min_gap_um\"\nuncertainty = 0.5\n",
+            fit_header(&base_case(), "max_iterations = 20\ntolerance = 1e-4")
+        ),
+    )
+    .unwrap();
+    let out = tmp.path().join("cal");
+    let text = ok(&calibrate(&fit, &out, &[]));
+    let c = calibration(&out);
+    let p = &c["parameters"][0];
+    let (x, sd) = (p["value"].as_f64().unwrap(), p["sd"].as_f64().unwrap());
+    assert_eq!(p["identifiable"], true, "{p}");
+    assert!((x - TRUE_CLEARANCE_UM).abs() <= 3.0 * sd, "fitted {x} um, truth {TRUE_CLEARANCE_UM}, sd {sd}: {text}");
+    for t in c["targets"].as_array().unwrap() {
+        assert_eq!(t["target"]["kind"], "trace", "{t}");
+        let misfit = t["rms_residual_sd"].as_f64().unwrap();
+        assert!(misfit < 0.1, "{}: rms misfit {misfit} sd at the best point: {text}", t["name"]);
+    }
+}
+
+/// A relation between two runs bounds a parameter without pinning it:
+/// "the friction work at 1800 rpm exceeds that at 1200 rpm by at least X
+/// %", where the excess falls as the clearance opens (the runs below
+/// measure it at 20 um and at the start, 50 um, and X is set half-way), is
+/// violated at the start and met where the fit ends, which two fresh
+/// `pfric cycle` runs at the fitted clearance confirm. Met, its residual is
+/// zero over a range of clearances, so the fit names the clearance not
+/// identifiable rather than reporting a deviation.
+///
+/// The start is where the excess falls steeply (38.5 % at 45 um, 32.4 % at
+/// 55 um): these coarse, two-cycle runs carry a noise of a few tenths of a
+/// percent point from clearance to clearance (the integrator's tolerance,
+/// differenced between two runs) and a bump of about 1 point near 57 um,
+/// where a fit starting on the flat side (75 um) stalled.
+#[test]
+fn a_relation_target_moves_the_fit_to_where_it_holds() {
+    let tmp = tempfile::tempdir().unwrap();
+    let film = format!("oil.film_um={TRUE_FILM_UM}");
+    let excess = |clearance: f64, name: &str| {
+        let c = format!("skirt.clearance_um={clearance}");
+        let fast = summary(&truth_run(&tmp.path().join(format!("{name}-1800")), &[&c, &film]));
+        let slow = summary(&truth_run(&tmp.path().join(format!("{name}-1200")), &[&c, &film, "engine.speed_rpm=1200"]));
+        let (f, s) = (fast["friction_work_j"].as_f64().unwrap(), slow["friction_work_j"].as_f64().unwrap());
+        100.0 * (f - s) / s
+    };
+    let (tight, start) = (excess(20.0, "tight"), excess(50.0, "start"));
+    assert!(
+        tight > start + 4.0,
+        "the excess must fall with the clearance: {tight:.2} % at 20 um, {start:.2} % at 50 um"
+    );
+    let at_least = 0.5 * (tight + start);
+    let fit = tmp.path().join("fit.toml");
+    std::fs::write(
+        &fit,
+        format!(
+            "{}oil.film_um = {TRUE_FILM_UM}\n\
+             [[parameter]]\nkey = \"skirt.clearance_um\"\nmin = 20.0\nmax = 80.0\nstart = 50.0\n\
+             [[target]]\nname = \"faster rubs more\"\nkind = \"relation\"\nfigure = \"friction_work_j\"\n\
+             at_least_pct = {at_least}\nuncertainty = 1.0\n\
+             [target.above]\nengine.speed_rpm = 1800.0\n[target.below]\nengine.speed_rpm = 1200.0\n",
+            fit_header(&base_case(), "max_iterations = 20\ntolerance = 1e-4")
+        ),
+    )
+    .unwrap();
+    let out = tmp.path().join("cal");
+    let text = ok(&calibrate(&fit, &out, &[]));
+    let c = calibration(&out);
+    let p = &c["parameters"][0];
+    let x = p["value"].as_f64().unwrap();
+    assert!(x < 50.0, "the fit stayed at the start, {x} um: {text}");
+    assert_eq!(c["targets"][0]["rms_residual_sd"].as_f64().unwrap(), 0.0, "{text}");
+    let confirmed = excess(x, "fitted");
+    assert!(confirmed >= at_least, "at the fitted {x} um the excess is {confirmed:.3} %, short of {at_least:.3} %");
+    assert_eq!(p["identifiable"], false, "{p}");
+    assert!(p["sd"].is_null(), "{p}");
 }
 
 /// The fit of [`unidentifiable_fit`]: the clearance against one figure of
