@@ -242,7 +242,7 @@ pub static TARGET_KEYS: &[KeySpec] = &[
     .when("target.kind", &["relation"]),
     KeySpec {
         path: "target.uncertainty",
-        kind: Kind::Real { min: 1e-300, max: BIG, to_si: 1.0 },
+        kind: Kind::Positive { max: BIG, to_si: 1.0 },
         unit: "target's",
         default: Default::None,
         doc: "One standard deviation of the measurement (of each trace point; of a relation, in percent points): \
@@ -251,7 +251,7 @@ pub static TARGET_KEYS: &[KeySpec] = &[
     },
     KeySpec {
         path: "target.weight",
-        kind: Kind::Real { min: 1e-300, max: BIG, to_si: 1.0 },
+        kind: Kind::Positive { max: BIG, to_si: 1.0 },
         unit: "1/target's",
         default: Default::None,
         doc: "The residual is the misfit times this (the same as `uncertainty` = 1 / `weight`): the reported \

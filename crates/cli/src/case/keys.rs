@@ -281,10 +281,20 @@ fn type_name(kind: &Kind) -> String {
     }
 }
 
+/// A range bound as a reader takes it in: `1e12`, not thirteen digits, and
+/// `1e-300`, not three hundred.
+fn bound(x: f64) -> String {
+    if x != 0.0 && (x.abs() >= 1e6 || x.abs() < 1e-4) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 fn accepted(kind: &Kind) -> String {
     match kind {
-        Kind::Real { min, max, .. } => format!("accepted range {min} to {max}"),
-        Kind::Positive { max, .. } => format!("must be positive, at most {max}"),
+        Kind::Real { min, max, .. } => format!("accepted range {} to {}", bound(*min), bound(*max)),
+        Kind::Positive { max, .. } => format!("must be positive, at most {}", bound(*max)),
         Kind::Int { min, max } => format!("accepted range {min} to {max}"),
         other => format!("must be {}", type_name(other)),
     }
@@ -611,8 +621,8 @@ pub fn reference_markdown_with_notes(
             );
         }
         let acc = match spec.kind {
-            Kind::Real { min, max, .. } => format!("{min} to {max}"),
-            Kind::Positive { max, .. } => format!("above 0, at most {max}"),
+            Kind::Real { min, max, .. } => format!("{} to {}", bound(min), bound(max)),
+            Kind::Positive { max, .. } => format!("above 0, at most {}", bound(max)),
             Kind::Int { min, max } => format!("{min} to {max}"),
             Kind::Choice(c) => c.iter().map(|x| format!("`{x}`")).collect::<Vec<_>>().join(", "),
             Kind::Bool => "true, false".into(),
