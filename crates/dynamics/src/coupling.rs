@@ -541,6 +541,8 @@ impl SideState {
         let mut too_deep: Option<(DynamicsError, f64)> = None;
         let mut best_change = f64::INFINITY;
         let mut last_stats = None;
+        // The combined system's iterations and film residual, where it failed.
+        let mut combined = None;
         for iteration in 0..iterations {
             // Gap with the current deformation.
             for k in 0..self.gap.len() {
@@ -782,9 +784,10 @@ impl SideState {
                 Err(CoupledError::Film(source)) => {
                     return Err(DynamicsError::Film { side: mesh.side.name(), ca_deg, source })
                 }
-                Err(CoupledError::NotConverged { iterations: spent, deformation_residual, .. }) => {
+                Err(CoupledError::NotConverged { iterations: spent, deformation_residual, film_residual, .. }) => {
                     counters.combined_iterations += spent;
                     change = deformation_residual;
+                    combined = Some((spent, film_residual));
                 }
             }
         }
@@ -810,6 +813,7 @@ impl SideState {
                 residual: change,
                 coupling,
                 advice,
+                combined,
             });
         }
         if let Some((e, _)) = too_deep {

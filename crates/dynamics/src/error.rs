@@ -133,7 +133,10 @@ pub enum DynamicsError {
     /// The elastic coupling did not converge.
     #[error(
         "skirt deformation did not converge on the {side} side at crank angle {ca_deg:.2} deg after {iterations} \
-         {coupling} iterations (change in gap {residual:.3e} m); {advice}"
+         {coupling} iterations (change in gap {residual:.3e} m{}); {advice}",
+        combined.map_or(String::new(), |(it, film)| format!(
+            "; then {it} iterations of film, deformation and contact as one system, film residual {film:.3e}"
+        ))
     )]
     Coupling {
         /// Skirt side.
@@ -146,6 +149,10 @@ pub enum DynamicsError {
         residual: f64,
         /// The coupling (`newton`, `fixed-point`).
         coupling: &'static str,
+        /// The combined system's iterations and its film's last residual
+        /// (scaled rows), where it took over and failed too: its deformation
+        /// residual is then `residual`.
+        combined: Option<(usize, f64)>,
         /// What to try.
         advice: &'static str,
     },
@@ -171,5 +178,41 @@ fn compliance_of(side: &Option<Side>) -> String {
     match side {
         Some(s) => format!("the {} side's compliance", s.name()),
         None => "the compliance".into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::DynamicsError;
+
+    /// A coupling the combined system failed too says so with both of its
+    /// residuals: the deformation's alone (1e-15 m, met) would read as a
+    /// converged coupling (robustness design 24: the film's rows stalled).
+    #[test]
+    fn a_failed_combined_system_reports_its_film_residual() {
+        let e = DynamicsError::Coupling {
+            side: "antithrust",
+            ca_deg: 30.55,
+            iterations: 40,
+            residual: 8.5e-16,
+            coupling: "Newton",
+            advice: "try a finer grid",
+            combined: Some((100, 2.4e-7)),
+        };
+        let text = e.to_string();
+        assert!(text.contains("change in gap 8.500e-16 m"), "{text}");
+        assert!(text.contains("then 100 iterations of film, deformation and contact as one system"), "{text}");
+        assert!(text.contains("film residual 2.400e-7"), "{text}");
+        let nested = DynamicsError::Coupling {
+            side: "antithrust",
+            ca_deg: 30.55,
+            iterations: 40,
+            residual: 8.5e-16,
+            coupling: "Newton",
+            advice: "try a finer grid",
+            combined: None,
+        }
+        .to_string();
+        assert!(!nested.contains("one system") && nested.ends_with("try a finer grid"), "{nested}");
     }
 }
