@@ -169,7 +169,7 @@ fn json_number(v: f64) -> Value {
 /// `cycle_changes_um` (one per cycle run, `null` for the first, which has
 /// nothing to compare with), `output_rows`, `snapshots`, and the counters
 /// `reynolds_solves`, `factorizations`, `film_newton_iterations`,
-/// `bdf_steps`, `bdf_rejected_steps`, `rhs_evaluations`, `jacobians`,
+/// `bdf_steps`, `bdf_rejected_steps`, `bdf_limited_steps`, `bdf_newton_failures`, `rhs_evaluations`, `jacobians`,
 /// `coupling_iterations`, `coupling_jacobians`, `coupling_stalls`,
 /// `coupling_levenberg`, `coupling_combined`, `combined_iterations`, `rows_as_steps` (totals over the run), and
 /// `reynolds_solves_per_cycle`, `factorizations_per_cycle`,
@@ -222,6 +222,8 @@ pub fn summary_json(result: &CycleResult, extra: Map<String, Value>) -> Value {
         ("film_newton_iterations", c.film_newton_iterations),
         ("bdf_steps", c.bdf_steps),
         ("bdf_rejected_steps", c.bdf_rejected),
+        ("bdf_limited_steps", c.bdf_limited),
+        ("bdf_newton_failures", c.bdf_newton_failures),
         ("rhs_evaluations", c.rhs_evaluations),
         ("jacobians", c.jacobians),
         ("coupling_iterations", c.coupling_iterations),
@@ -446,6 +448,8 @@ pub(crate) mod tests {
             film_newton_iterations: 3000,
             bdf_steps: 400,
             bdf_rejected: 12,
+            bdf_limited: 30,
+            bdf_newton_failures: 5,
             rhs_evaluations: 1100,
             jacobians: 30,
             coupling_iterations: 5,
@@ -567,6 +571,8 @@ pub(crate) mod tests {
             "film_newton_iterations",
             "bdf_steps",
             "bdf_rejected_steps",
+            "bdf_limited_steps",
+            "bdf_newton_failures",
             "rhs_evaluations",
             "jacobians",
             "coupling_iterations",
@@ -622,6 +628,8 @@ pub(crate) mod tests {
         assert_eq!(json["film_newton_iterations"], 3000);
         assert_eq!(json["bdf_steps"], 400);
         assert_eq!(json["bdf_rejected_steps"], 12);
+        assert_eq!(json["bdf_limited_steps"], 30);
+        assert_eq!(json["bdf_newton_failures"], 5);
         assert_eq!(json["rhs_evaluations"], 1100);
         assert_eq!(json["jacobians"], 30);
         assert_eq!(json["coupling_iterations"], 5);

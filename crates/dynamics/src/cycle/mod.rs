@@ -229,7 +229,7 @@ pub fn run(
         ..Default::default()
     };
     let mut t0 = 0.0;
-    let (mut bdf_steps, mut bdf_rejected) = (0, 0);
+    let (mut bdf_steps, mut bdf_rejected, mut bdf_limited, mut bdf_newton_failures) = (0, 0, 0, 0);
     for cycle in 1..=options.max_cycles {
         // Each cycle starts its works and balances at zero.
         y0[4..].iter_mut().for_each(|w| *w = 0.0);
@@ -343,6 +343,8 @@ pub fn run(
         let stats = bdf.stats();
         bdf_steps += stats.steps;
         bdf_rejected += stats.rejected_steps;
+        bdf_limited += stats.limited_steps;
+        bdf_newton_failures += stats.newton_failures;
         bdf.reset_stats();
         t0 = t_end;
         result_rows = rows;
@@ -364,6 +366,8 @@ pub fn run(
     counters.warm_start_failures = ode.sides.iter().map(|s| s.solver.counters().warm_start_failures).sum();
     counters.bdf_steps = bdf_steps;
     counters.bdf_rejected = bdf_rejected;
+    counters.bdf_limited = bdf_limited;
+    counters.bdf_newton_failures = bdf_newton_failures;
     Ok(CycleResult { rows: result_rows, summary, snapshots, counters, cycle_changes: changes })
 }
 

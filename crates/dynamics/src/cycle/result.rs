@@ -151,6 +151,13 @@ pub struct CycleCounters {
     pub bdf_steps: usize,
     /// Rejected integrator steps.
     pub bdf_rejected: usize,
+    /// Integrator steps cut by the system's own limits (the `dh/h` control
+    /// and the transient film's oil count), retried shorter.
+    pub bdf_limited: usize,
+    /// Corrector iterations that failed, each retried with a shorter step:
+    /// a diverging corrector or a right-hand side that failed (a film or
+    /// coupling that did not converge at the corrector's iterate).
+    pub bdf_newton_failures: usize,
     /// Right-hand-side evaluations.
     pub rhs_evaluations: usize,
     /// Jacobian evaluations.
