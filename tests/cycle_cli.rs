@@ -268,8 +268,8 @@ fn custom_oil_keys_reach_the_model() {
 }
 
 /// A run that fails part-way keeps what it computed: a non-zero exit, a
-/// summary.json that says it failed and why, and the failing cycle's rows
-/// so far in cycle.csv. (A compliant skirt pressed onto the liner, where
+/// summary.json that says it failed and why, with the work counters up to
+/// the failure, and the failing cycle's rows so far in cycle.csv. (A compliant skirt pressed onto the liner, where
 /// the fixed-point coupling does not converge, fails in its first cycle;
 /// the error names the coupling and what to use instead.)
 #[test]
@@ -294,6 +294,11 @@ fn a_failed_run_keeps_its_rows() {
     assert!(rows > 10);
     let text = std::fs::read_to_string(dir.path().join("cycle.csv")).unwrap();
     assert_eq!(text.lines().count() as u64, rows + 1);
+    // The work up to the failure is counted: every row solved both sides'
+    // films at least once, and the integrator stepped to them.
+    let n = |k: &str| s[k].as_u64().unwrap_or_else(|| panic!("{k} missing from a failed run's summary: {s}"));
+    assert!(n("reynolds_solves") >= 2 * rows, "{s}");
+    assert!(n("bdf_steps") > 0 && n("coupling_iterations") >= 2 * rows, "{s}");
 }
 
 /// A coupling failure is retried once on a film grid 1.5 times as fine

@@ -225,6 +225,12 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
                     failed.insert("incomplete_cycle".into(), cycle.into());
                 }
             }
+            // The work up to the failure, to tell a slow failure from a fast one.
+            if let Some(c) = e.counters() {
+                for (key, n) in crate::output::cycle::counter_fields(c) {
+                    failed.insert(key.into(), n.into());
+                }
+            }
             failed.extend(extra);
             let path = stage.join("summary.json");
             let text = serde_json::to_string_pretty(&serde_json::Value::Object(failed))? + "\n";

@@ -26,7 +26,7 @@ use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
-use pfric_dynamics::cycle::{CycleResult, CycleRow, SideRow, Snapshot};
+use pfric_dynamics::cycle::{CycleCounters, CycleResult, CycleRow, SideRow, Snapshot};
 use pfric_sweep::OutputFile;
 use serde_json::{Map, Value};
 
@@ -215,26 +215,8 @@ pub fn summary_json(result: &CycleResult, extra: Map<String, Value>) -> Value {
         ("film_circumferential_nodes", s.film_nodes[1]),
         ("output_rows", result.rows.len()),
         ("snapshots", result.snapshots.len()),
-        ("reynolds_solves", c.reynolds_solves),
-        ("factorizations", c.factorizations),
-        ("coarse_factorizations", c.coarse_factorizations),
-        ("warm_start_failures", c.warm_start_failures),
-        ("film_newton_iterations", c.film_newton_iterations),
-        ("bdf_steps", c.bdf_steps),
-        ("bdf_rejected_steps", c.bdf_rejected),
-        ("bdf_limited_steps", c.bdf_limited),
-        ("bdf_newton_failures", c.bdf_newton_failures),
-        ("rhs_evaluations", c.rhs_evaluations),
-        ("jacobians", c.jacobians),
-        ("coupling_iterations", c.coupling_iterations),
-        ("coupling_jacobians", c.coupling_jacobians),
-        ("coupling_stalls", c.coupling_stalls),
-        ("coupling_levenberg", c.coupling_levenberg),
-        ("coupling_combined", c.coupling_combined),
-        ("combined_iterations", c.combined_iterations),
-        ("rows_as_steps", c.rows_as_steps),
     ];
-    for (key, n) in counts {
+    for (key, n) in counts.into_iter().chain(counter_fields(c)) {
         m.insert(key.to_string(), Value::from(n));
     }
     for (side, b) in SIDE_PREFIXES.iter().zip(&s.balances) {
@@ -348,6 +330,31 @@ pub fn write_snapshots(dir: &Path, result: &CycleResult) -> Result<Vec<PathBuf>>
         written.push(path);
     }
     Ok(written)
+}
+
+/// The work counters of summary.json by key, totals over the run: a
+/// finished run's and, up to its failure, a failed run's.
+pub fn counter_fields(c: &CycleCounters) -> [(&'static str, usize); 18] {
+    [
+        ("reynolds_solves", c.reynolds_solves),
+        ("factorizations", c.factorizations),
+        ("coarse_factorizations", c.coarse_factorizations),
+        ("warm_start_failures", c.warm_start_failures),
+        ("film_newton_iterations", c.film_newton_iterations),
+        ("bdf_steps", c.bdf_steps),
+        ("bdf_rejected_steps", c.bdf_rejected),
+        ("bdf_limited_steps", c.bdf_limited),
+        ("bdf_newton_failures", c.bdf_newton_failures),
+        ("rhs_evaluations", c.rhs_evaluations),
+        ("jacobians", c.jacobians),
+        ("coupling_iterations", c.coupling_iterations),
+        ("coupling_jacobians", c.coupling_jacobians),
+        ("coupling_stalls", c.coupling_stalls),
+        ("coupling_levenberg", c.coupling_levenberg),
+        ("coupling_combined", c.coupling_combined),
+        ("combined_iterations", c.combined_iterations),
+        ("rows_as_steps", c.rows_as_steps),
+    ]
 }
 
 #[cfg(test)]

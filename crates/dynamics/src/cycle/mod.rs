@@ -64,7 +64,7 @@
 //!   content's change, the liner's friction work plus the squeeze work
 //!   against the dissipation (a quadrature of the velocity profile).
 
-use crate::bdf::{AbsTol, Bdf, BdfError, BdfOptions};
+use crate::bdf::{AbsTol, Bdf, BdfError, BdfOptions, BdfStats};
 use crate::case::refined_film_nodes;
 use crate::piston::PistonInertia;
 use crate::DynamicsError;
@@ -209,13 +209,17 @@ pub fn run(
     // An integrator failure, with the rows of the failing cycle computed so
     // far (taken from `rows`), so that nothing computed is lost.
     let fail =
-        |cycle: usize, t: f64, source: BdfError<DynamicsError>, rows: &mut Vec<CycleRow>| CycleError::Integrator {
-            cycle,
-            ca_deg: (omega * t).to_degrees().rem_euclid(720.0),
-            source,
-            partial_rows: std::mem::take(rows),
+        |cycle: usize, t: f64, source: BdfError<DynamicsError>, rows: &mut Vec<CycleRow>, counters: CycleCounters| {
+            CycleError::Integrator {
+                cycle,
+                ca_deg: (omega * t).to_degrees().rem_euclid(720.0),
+                source,
+                partial_rows: std::mem::take(rows),
+                counters,
+            }
         };
-    let mut bdf = Bdf::new(NSTATE, bdf_options).map_err(|e| fail(0, 0.0, e.cast(), &mut Vec::new()))?;
+    let mut bdf = Bdf::new(NSTATE, bdf_options)
+        .map_err(|e| fail(0, 0.0, e.cast(), &mut Vec::new(), counters_so_far(&ode, BdfStats::default(), [0; 4])))?;
     let step_budget = (options.max_steps_per_degree as f64 * step).ceil() as usize;
     let n_out = (720.0 / step).round() as usize;
     let mut y0 = [0.0; NSTATE];
@@ -229,12 +233,22 @@ pub fn run(
         ..Default::default()
     };
     let mut t0 = 0.0;
-    let (mut bdf_steps, mut bdf_rejected, mut bdf_limited, mut bdf_newton_failures) = (0, 0, 0, 0);
+    // The integrator's counts of the cycles done (its stats restart each cycle).
+    let mut done = [0usize; 4];
     for cycle in 1..=options.max_cycles {
         // Each cycle starts its works and balances at zero.
         y0[4..].iter_mut().for_each(|w| *w = 0.0);
-        bdf.init(t0, &y0).map_err(|e| fail(cycle, t0, e.cast(), &mut Vec::new()))?;
-        ode.accept(t0, &y0).map_err(|e| fail(cycle, t0, BdfError::Rhs { t: t0, source: e }, &mut Vec::new()))?;
+        bdf.init(t0, &y0)
+            .map_err(|e| fail(cycle, t0, e.cast(), &mut Vec::new(), counters_so_far(&ode, bdf.stats(), done)))?;
+        ode.accept(t0, &y0).map_err(|e| {
+            fail(
+                cycle,
+                t0,
+                BdfError::Rhs { t: t0, source: e },
+                &mut Vec::new(),
+                counters_so_far(&ode, bdf.stats(), done),
+            )
+        })?;
         ode.restart_balances();
         let t_end = t0 + t_cycle;
         bdf.set_stop_time(Some(t_end));
@@ -257,8 +271,10 @@ pub fn run(
             // then written from the point before it.
             if ode.accepted.is_some_and(|a| bdf.t() > a.t) {
                 let (t_new, y_new) = (bdf.t(), bdf.y().to_vec());
-                ode.accept(t_new, &y_new)
-                    .map_err(|e| fail(cycle, t_new, BdfError::Rhs { t: t_new, source: e }, &mut rows))?;
+                ode.accept(t_new, &y_new).map_err(|e| {
+                    let c = counters_so_far(&ode, bdf.stats(), done);
+                    fail(cycle, t_new, BdfError::Rhs { t: t_new, source: e }, &mut rows, c)
+                })?;
             }
             // Output rows up to the current integrator time.
             while k_out <= n_out {
@@ -269,10 +285,14 @@ pub fn run(
                 if (t_out - bdf.t()).abs() <= 1e-12 * t_cycle {
                     y.copy_from_slice(bdf.y());
                 } else {
-                    bdf.interpolate(t_out, &mut y).map_err(|e| fail(cycle, t_out, e.cast(), &mut rows))?;
+                    bdf.interpolate(t_out, &mut y).map_err(|e| {
+                        fail(cycle, t_out, e.cast(), &mut rows, counters_so_far(&ode, bdf.stats(), done))
+                    })?;
                 }
-                ode.evaluate_row(t_out, &y, &mut dydt)
-                    .map_err(|e| fail(cycle, t_out, BdfError::Rhs { t: t_out, source: e }, &mut rows))?;
+                ode.evaluate_row(t_out, &y, &mut dydt).map_err(|e| {
+                    let c = counters_so_far(&ode, bdf.stats(), done);
+                    fail(cycle, t_out, BdfError::Rhs { t: t_out, source: e }, &mut rows, c)
+                })?;
                 let kin = case.crank.state(omega * t_out, omega).map_err(|e| CycleError::Input(e.into()))?;
                 let ca = k_out as f64 * step;
                 rows.push(CycleRow {
@@ -314,9 +334,11 @@ pub fn run(
                     step_deg: (omega * bdf.step_size()).to_degrees(),
                     residual: ode.last_residual,
                     partial_rows: rows,
+                    counters: counters_so_far(&ode, bdf.stats(), done),
                 });
             }
-            bdf.step(&mut ode).map_err(|e| fail(cycle, bdf.t(), e, &mut rows))?;
+            bdf.step(&mut ode)
+                .map_err(|e| fail(cycle, bdf.t(), e, &mut rows, counters_so_far(&ode, bdf.stats(), done)))?;
             steps_since_row += 1;
             let y_new: [f64; NSTATE] = bdf.y().try_into().expect("state dimension");
             let dh = ode.dh_over_h(&y_prev, &y_new);
@@ -340,11 +362,7 @@ pub fn run(
         observer.cycle_done(cycle, change);
         previous = Some(ecc);
         y0.copy_from_slice(bdf.y());
-        let stats = bdf.stats();
-        bdf_steps += stats.steps;
-        bdf_rejected += stats.rejected_steps;
-        bdf_limited += stats.limited_steps;
-        bdf_newton_failures += stats.newton_failures;
+        done = counters_so_far(&ode, bdf.stats(), done).bdf_counts();
         bdf.reset_stats();
         t0 = t_end;
         result_rows = rows;
@@ -362,13 +380,21 @@ pub fn run(
     summary.add_cycle_figures(&result_rows, case, t_cycle);
     summary.balances = [ode.sides[0].balance.balance(), ode.sides[1].balance.balance()];
     check_works(&result_rows.last().copied().unwrap_or_default().sides, options.atol_work)?;
-    let mut counters = ode.counters;
-    counters.warm_start_failures = ode.sides.iter().map(|s| s.solver.counters().warm_start_failures).sum();
-    counters.bdf_steps = bdf_steps;
-    counters.bdf_rejected = bdf_rejected;
-    counters.bdf_limited = bdf_limited;
-    counters.bdf_newton_failures = bdf_newton_failures;
+    let counters = counters_so_far(&ode, BdfStats::default(), done);
     Ok(CycleResult { rows: result_rows, summary, snapshots, counters, cycle_changes: changes })
+}
+
+/// The run's counters so far: the system's, the films' warm-start
+/// failures, and the integrator's of the cycles done (`done`, as
+/// [`CycleCounters::bdf_counts`]) plus the current cycle's `stats`.
+fn counters_so_far(ode: &SkirtOde<'_>, stats: BdfStats, done: [usize; 4]) -> CycleCounters {
+    let mut c = ode.counters;
+    c.warm_start_failures = ode.sides.iter().map(|s| s.solver.counters().warm_start_failures).sum();
+    c.bdf_steps = done[0] + stats.steps;
+    c.bdf_rejected = done[1] + stats.rejected_steps;
+    c.bdf_limited = done[2] + stats.limited_steps;
+    c.bdf_newton_failures = done[3] + stats.newton_failures;
+    c
 }
 
 /// The integrator's options for `options` at crank speed `omega` (rad/s):

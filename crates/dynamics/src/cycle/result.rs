@@ -187,6 +187,13 @@ pub struct CycleCounters {
     pub rows_as_steps: usize,
 }
 
+impl CycleCounters {
+    /// The integrator's counts: steps, rejected, limited, corrector failures.
+    pub(crate) fn bdf_counts(&self) -> [usize; 4] {
+        [self.bdf_steps, self.bdf_rejected, self.bdf_limited, self.bdf_newton_failures]
+    }
+}
+
 /// Everything a run produces (the default is an empty result, e.g. to list
 /// the figures a summary holds).
 #[derive(Clone, Debug, Default)]
@@ -261,6 +268,8 @@ pub enum CycleError {
         /// The output rows of the failing cycle up to the failure, so that
         /// nothing computed is lost.
         partial_rows: Vec<CycleRow>,
+        /// The run's work counters up to the failure.
+        counters: CycleCounters,
     },
     /// The integrator took its whole budget of steps between two output rows:
     /// the run is not going on, whatever the round-off, so it stops with where
@@ -286,6 +295,8 @@ pub enum CycleError {
         residual: f64,
         /// The output rows of the failing cycle up to the stall.
         partial_rows: Vec<CycleRow>,
+        /// The run's work counters up to the stall.
+        counters: CycleCounters,
     },
     /// A friction work came out negative.
     #[error(
@@ -324,6 +335,15 @@ impl CycleError {
             self,
             CycleError::Integrator { source: BdfError::Rhs { source: DynamicsError::Coupling { .. }, .. }, .. }
         )
+    }
+
+    /// The run's work counters up to a failure of the integration (none for
+    /// bad input, a negative work or a cancelled run).
+    pub fn counters(&self) -> Option<&CycleCounters> {
+        match self {
+            CycleError::Integrator { counters, .. } | CycleError::Stalled { counters, .. } => Some(counters),
+            CycleError::Input(_) | CycleError::NegativeWork { .. } | CycleError::Cancelled { .. } => None,
+        }
     }
 
     /// The cycle a failure happened in and the output rows it had computed.
