@@ -189,8 +189,10 @@ fn lateral_energy(inertia: &PistonInertia, de: [f64; 2]) -> f64 {
 /// before the run stops as [`CycleError::Stalled`], by default. The shipped case takes
 /// about 7 per degree over a cycle; 2000 is far beyond any run that is
 /// going on, and on the default grid (a few ms a step) it stops a stalled run
-/// within seconds. A count, not a time, so the outcome never depends on the
-/// machine's load.
+/// within seconds. Where every step is a failed coupling retried shorter
+/// (robustness design 24: a starved film in contact) a step costs a hundred
+/// times more and the stop takes minutes. A count, not a time, so the
+/// outcome never depends on the machine's load.
 pub const MAX_STEPS_PER_DEGREE: usize = 2000;
 
 /// Runs cycles from a centred piston until periodic and reports the last.
