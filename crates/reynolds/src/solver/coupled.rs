@@ -47,10 +47,21 @@
 //! whole system is a descent direction of it (`grad psi . dx = -2 psi` for
 //! any weighting). An Armijo line search on `psi` therefore lowers it at
 //! every accepted step; a step that no length lowers ends the iteration
-//! with [`CoupledError::Stalled`] instead of being taken anyway. The
+//! with [`CoupledError::NotConverged`] (`stalled`) instead of being taken anyway. The
 //! nested iteration (a film converged for each deformation, then a Newton
 //! step on `G` alone) sees only `G` of a film whose ruptured zone jumps
 //! with the deformation, a merit with kinks, and can cycle.
+//!
+//! Polish: where nodes sit at `p = p_cav` with a full film at once (a
+//! starved film in contact), the Fischer-Burmeister function's Newton
+//! converges slowly there, not quadratically (robustness design 24: the
+//! deformation met its tolerance, the film's rows stayed at 2e-7 after 100
+//! iterations). Where the iteration ends unconverged, budget spent or line
+//! search stalled, up to [`POLISH_ITERATIONS`] whole steps follow with the
+//! min function's derivative instead (each node full or ruptured by its
+//! iterate, the film's own active-set method of `newton`), which ends
+//! exactly once no node changes side. The answer is judged by the same
+//! residuals; unconverged, the first error stands.
 
 use super::newton::{fb_derivatives, fischer_burmeister};
 use super::problem::{Cavitation, FilmProblem, SolveStats};
@@ -140,6 +151,11 @@ pub enum CoupledError<E: std::error::Error + 'static> {
 const ARMIJO: f64 = 1e-4;
 /// Shortest step of the line search before the iteration is taken to stall.
 const MIN_STEP: f64 = 1e-8;
+/// Iterations of the active-set polish after the Fischer-Burmeister
+/// iteration ends unconverged (its budget spent, or its line search
+/// stalled): the min function's Newton ends exactly in a few iterations
+/// once the ruptured zone is right, and otherwise the first error stands.
+const POLISH_ITERATIONS: usize = 8;
 
 /// Buffers of one call, per unknown (`n`) or per node (`m`).
 struct Iterate {
@@ -326,7 +342,13 @@ impl FilmSolver {
         let mut sensitivity = vec![0.0; m * m];
         let mut dp0 = vec![0.0; m];
         let mut dd = vec![0.0; m];
-        for iteration in 0..=options.max_iterations {
+        let mut phi = vec![0.0; n];
+        // The active-set polish (module docs): where the Fischer-Burmeister
+        // iteration ends unconverged, the error it would return, and the
+        // polish iterations left.
+        let mut polish: Option<(CoupledError<F::Error>, usize)> = None;
+        let mut iteration = 0;
+        loop {
             let film_residual = x.res.iter().chain(&x.fb).fold(0.0f64, |a, v| a.max(v.abs()));
             let deformation_residual = x.g.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             if film_residual <= tau_f && deformation_residual <= tau_d {
@@ -334,14 +356,21 @@ impl FilmSolver {
                 self.th.copy_from_slice(&x.th);
                 return Ok((iteration, deformation_residual));
             }
-            if iteration == options.max_iterations {
-                return Err(CoupledError::NotConverged {
-                    iterations: iteration,
-                    deformation_residual,
-                    film_residual,
-                    stalled: false,
-                });
+            match &mut polish {
+                Some((_, 0)) => return Err(polish.take().expect("matched").0),
+                Some((_, left)) => *left -= 1,
+                None if iteration == options.max_iterations => {
+                    let e = CoupledError::NotConverged {
+                        iterations: iteration,
+                        deformation_residual,
+                        film_residual,
+                        stalled: false,
+                    };
+                    polish = Some((e, POLISH_ITERATIONS));
+                }
+                None => {}
             }
+            iteration += 1;
             // dR/dh at the iterate (gap_derivative reads the solver's q, theta).
             self.q.copy_from_slice(&x.q);
             self.th.copy_from_slice(&x.th);
@@ -351,14 +380,25 @@ impl FilmSolver {
             // Fischer-Burmeister function, and the film's own step dz_0.
             let sys = &self.sys;
             for u in 0..n {
-                let (a, b) = fb_derivatives(x.q[u] - qc, 1.0 - x.th[u]);
-                ga[u] = a;
-                gb[u] = b;
-                elim[u] = b >= a;
+                let (a, b) = (x.q[u] - qc, 1.0 - x.th[u]);
+                // The polish takes the min function's derivative: each node
+                // full (theta = 1) or ruptured (p = p_cav) by its iterate.
+                let (da, db, value) = match polish {
+                    None => {
+                        let (da, db) = fb_derivatives(a, b);
+                        (da, db, x.fb[u])
+                    }
+                    Some(_) if a <= b => (1.0, 0.0, a),
+                    Some(_) => (0.0, 1.0, b),
+                };
+                ga[u] = da;
+                gb[u] = db;
+                phi[u] = value;
+                elim[u] = db >= da;
                 z[u] = -x.res[u];
             }
             for c in 0..n {
-                let g = x.fb[c];
+                let g = phi[c];
                 let (alpha, beta, wa, wb) =
                     if elim[c] { (1.0, ga[c] / gb[c], 0.0, -g / gb[c]) } else { (gb[c] / ga[c], 1.0, g / ga[c], 0.0) };
                 let regularise = if elim[c] { 0.0 } else { THETA_REGULARISATION };
@@ -373,7 +413,7 @@ impl FilmSolver {
             self.lu.factorize()?;
             self.lu.solve_in_place(&mut z)?;
             for u in 0..n {
-                let g = x.fb[u];
+                let g = phi[u];
                 if elim[u] {
                     dq[u] = z[u];
                     dth[u] = (g + ga[u] * z[u]) / gb[u];
@@ -441,7 +481,9 @@ impl FilmSolver {
                 let psi_t = self
                     .coupled_merit(problem, &mut trial, foundation, deflection)
                     .map_err(CoupledError::Foundation)?;
-                if psi_t <= (1.0 - ARMIJO * t) * psi {
+                // The polish takes its steps whole: the min function's
+                // Newton is exact once no node changes side.
+                if polish.is_some() || psi_t <= (1.0 - ARMIJO * t) * psi {
                     psi = psi_t;
                     std::mem::swap(x, &mut trial);
                     break;
@@ -449,16 +491,17 @@ impl FilmSolver {
                 t *= 0.5;
                 if t < MIN_STEP {
                     let film_residual = x.res.iter().chain(&x.fb).fold(0.0f64, |a, v| a.max(v.abs()));
-                    return Err(CoupledError::NotConverged {
-                        iterations: iteration + 1,
+                    let e = CoupledError::NotConverged {
+                        iterations: iteration,
                         deformation_residual,
                         film_residual,
                         stalled: true,
-                    });
+                    };
+                    polish = Some((e, POLISH_ITERATIONS));
+                    break;
                 }
             }
         }
-        unreachable!("the loop returns at max_iterations")
     }
 
     /// The unknown of node `k` (via its canonical node), or NONE.
