@@ -138,6 +138,25 @@ fn recovers_a_known_clearance_from_synthetic_measurements() {
     assert_eq!(runs as u64, c["runs_run"].as_u64().unwrap(), "{c}");
 }
 
+/// Fits the clearance (20-80 um from `start`, the coarse rigid case at the
+/// truth's oil film, Nelder-Mead to 1e-4) to `targets` in `dir`: the
+/// printout and calibration.json.
+fn fit_clearance(dir: &Path, start: f64, targets: &str) -> (String, Value) {
+    let fit = dir.join("fit.toml");
+    std::fs::write(
+        &fit,
+        format!(
+            "{}oil.film_um = {TRUE_FILM_UM}\n\
+             [[parameter]]\nkey = \"skirt.clearance_um\"\nmin = 20.0\nmax = 80.0\nstart = {start:?}\n{targets}",
+            fit_header(&base_case(), "max_iterations = 20\ntolerance = 1e-4")
+        ),
+    )
+    .unwrap();
+    let out = dir.join("cal");
+    let text = ok(&calibrate(&fit, &out, &[]));
+    (text, calibration(&out))
+}
+
 /// The clearance is recovered from the other two trace quantities, a
 /// friction-power trace and a minimum-gap trace of one cycle that pfric made
 /// at 40 um, starting at 60 um: within three reported deviations, as above,
@@ -154,23 +173,14 @@ fn recovers_a_known_clearance_from_power_and_minimum_gap_traces() {
     let truth = truth_run(&tmp.path().join("truth"), &[&clearance, &film]);
     write_trace_of(&truth.join("cycle.csv"), &tmp.path().join("power.csv"), "friction_power_w");
     write_trace_of(&truth.join("cycle.csv"), &tmp.path().join("gap.csv"), "min_gap_um");
-    let fit = tmp.path().join("fit.toml");
-    std::fs::write(
-        &fit,
-        format!(
-            "{}oil.film_um = {TRUE_FILM_UM}\n\
-             [[parameter]]\nkey = \"skirt.clearance_um\"\nmin = 20.0\nmax = 80.0\nstart = 60.0\n\
-             [[target]]\nname = \"power\"\nkind = \"trace\"\nfile = \"power.csv\"\n\
-             quantity = \"friction_power_w\"\nuncertainty = 20.0\n\
-             [[target]]\nname = \"gap\"\nkind = \"trace\"\nfile = \"gap.csv\"\n\
-             quantity = \"min_gap_um\"\nuncertainty = 0.5\n",
-            fit_header(&base_case(), "max_iterations = 20\ntolerance = 1e-4")
-        ),
-    )
-    .unwrap();
-    let out = tmp.path().join("cal");
-    let text = ok(&calibrate(&fit, &out, &[]));
-    let c = calibration(&out);
+    let (text, c) = fit_clearance(
+        tmp.path(),
+        60.0,
+        "[[target]]\nname = \"power\"\nkind = \"trace\"\nfile = \"power.csv\"\n\
+         quantity = \"friction_power_w\"\nuncertainty = 20.0\n\
+         [[target]]\nname = \"gap\"\nkind = \"trace\"\nfile = \"gap.csv\"\n\
+         quantity = \"min_gap_um\"\nuncertainty = 0.5\n",
+    );
     let p = &c["parameters"][0];
     let (x, sd) = (p["value"].as_f64().unwrap(), p["sd"].as_f64().unwrap());
     assert_eq!(p["identifiable"], true, "{p}");
@@ -213,22 +223,15 @@ fn a_relation_target_moves_the_fit_to_where_it_holds() {
         "the excess must fall with the clearance: {tight:.2} % at 20 um, {start:.2} % at 50 um"
     );
     let at_least = 0.5 * (tight + start);
-    let fit = tmp.path().join("fit.toml");
-    std::fs::write(
-        &fit,
-        format!(
-            "{}oil.film_um = {TRUE_FILM_UM}\n\
-             [[parameter]]\nkey = \"skirt.clearance_um\"\nmin = 20.0\nmax = 80.0\nstart = 50.0\n\
-             [[target]]\nname = \"faster rubs more\"\nkind = \"relation\"\nfigure = \"friction_work_j\"\n\
+    let (text, c) = fit_clearance(
+        tmp.path(),
+        50.0,
+        &format!(
+            "[[target]]\nname = \"faster rubs more\"\nkind = \"relation\"\nfigure = \"friction_work_j\"\n\
              at_least_pct = {at_least}\nuncertainty = 1.0\n\
-             [target.above]\nengine.speed_rpm = 1800.0\n[target.below]\nengine.speed_rpm = 1200.0\n",
-            fit_header(&base_case(), "max_iterations = 20\ntolerance = 1e-4")
+             [target.above]\nengine.speed_rpm = 1800.0\n[target.below]\nengine.speed_rpm = 1200.0\n"
         ),
-    )
-    .unwrap();
-    let out = tmp.path().join("cal");
-    let text = ok(&calibrate(&fit, &out, &[]));
-    let c = calibration(&out);
+    );
     let p = &c["parameters"][0];
     let x = p["value"].as_f64().unwrap();
     assert!(x < 50.0, "the fit stayed at the start, {x} um: {text}");

@@ -8,7 +8,9 @@
 //! Aitken's rule is the legacy method.
 
 use pfric_contact::GreenwoodTripp;
-use pfric_reynolds::{CoupledError, CoupledOptions, ElasticFoundation, FilmProblem, NodeField, Start, Storage};
+use pfric_reynolds::{
+    CoupledError, CoupledOptions, ElasticFoundation, FilmModel, FilmProblem, NodeField, Start, Storage,
+};
 
 use crate::compliance::ComplianceMatrix;
 use crate::cycle::ode::{contact_pressure, BOUNDARY_PRESSURE};
@@ -459,6 +461,28 @@ pub(crate) struct CouplingPoint {
     pub(crate) row_as_step: bool,
 }
 
+/// A side's film problem at the total gap `gap`: everything else is fixed
+/// for one coupled evaluation.
+fn side_problem<'a>(
+    gap: &'a [f64],
+    mu: &'a [f64],
+    model: &'a dyn FilmModel,
+    speed: f64,
+    storage: Storage<'a>,
+    case: &EngineCase,
+) -> FilmProblem<'a> {
+    FilmProblem {
+        gap,
+        viscosity: NodeField::PerNode(mu),
+        speed,
+        storage,
+        boundary_pressure: BOUNDARY_PRESSURE,
+        cavitation_pressure: case.film.cavitation_pressure,
+        supply: case.film.oil_film,
+        model,
+    }
+}
+
 impl SideState {
     /// Solves the side's film with its elastic deformation, `dh = C
     /// p_total(h0 + dh)`, by the case's coupling: one film solve for a rigid
@@ -548,16 +572,7 @@ impl SideState {
             for k in 0..self.gap.len() {
                 self.total[k] = self.gap[k] + self.elastic[k];
             }
-            let problem = FilmProblem {
-                gap: &self.total,
-                viscosity: NodeField::PerNode(&self.mu),
-                speed,
-                storage,
-                boundary_pressure: BOUNDARY_PRESSURE,
-                cavitation_pressure: case.film.cavitation_pressure,
-                supply: case.film.oil_film,
-                model: self.model.as_ref(),
-            };
+            let problem = side_problem(&self.total, &self.mu, self.model.as_ref(), speed, storage, case);
             // The summary (friction, dissipation, flows) is formed once,
             // for the last solve, after the iteration.
             let stats = self.solver.solve_state(&problem, Start::Warm).map_err(|source| DynamicsError::Film {
@@ -711,16 +726,7 @@ impl SideState {
         if let Some(stats) = last_stats {
             // The last solve's gap: the iteration sets the total gap only
             // before each solve.
-            let problem = FilmProblem {
-                gap: &self.total,
-                viscosity: NodeField::PerNode(&self.mu),
-                speed,
-                storage,
-                boundary_pressure: BOUNDARY_PRESSURE,
-                cavitation_pressure: case.film.cavitation_pressure,
-                supply: case.film.oil_film,
-                model: self.model.as_ref(),
-            };
+            let problem = side_problem(&self.total, &self.mu, self.model.as_ref(), speed, storage, case);
             self.film = self.solver.summary(&problem, stats);
             ev.wetted_area = self.film.wetted_area;
         }
@@ -731,16 +737,7 @@ impl SideState {
             // solve_with_foundation), from the nested iteration's best point.
             let Coupling::Newton { tolerance, max_iterations, .. } = case.coupling else { unreachable!() };
             self.elastic.copy_from_slice(&self.best_elastic);
-            let problem = FilmProblem {
-                gap: &self.total,
-                viscosity: NodeField::PerNode(&self.mu),
-                speed,
-                storage,
-                boundary_pressure: BOUNDARY_PRESSURE,
-                cavitation_pressure: case.film.cavitation_pressure,
-                supply: case.film.oil_film,
-                model: self.model.as_ref(),
-            };
+            let problem = side_problem(&self.total, &self.mu, self.model.as_ref(), speed, storage, case);
             let mut foundation = SkirtFoundation {
                 compliance: self.compliance.as_ref().expect("coupled"),
                 stiffness: self.stiffness.as_ref(),

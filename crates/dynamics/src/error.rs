@@ -190,29 +190,20 @@ mod tests {
     /// converged coupling (robustness design 24: the film's rows stalled).
     #[test]
     fn a_failed_combined_system_reports_its_film_residual() {
-        let e = DynamicsError::Coupling {
+        let error = |combined| DynamicsError::Coupling {
             side: "antithrust",
             ca_deg: 30.55,
             iterations: 40,
             residual: 8.5e-16,
             coupling: "Newton",
             advice: "try a finer grid",
-            combined: Some((100, 2.4e-7)),
+            combined,
         };
-        let text = e.to_string();
+        let text = error(Some((100, 2.4e-7))).to_string();
         assert!(text.contains("change in gap 8.500e-16 m"), "{text}");
         assert!(text.contains("then 100 iterations of film, deformation and contact as one system"), "{text}");
         assert!(text.contains("film residual 2.400e-7"), "{text}");
-        let nested = DynamicsError::Coupling {
-            side: "antithrust",
-            ca_deg: 30.55,
-            iterations: 40,
-            residual: 8.5e-16,
-            coupling: "Newton",
-            advice: "try a finer grid",
-            combined: None,
-        }
-        .to_string();
+        let nested = error(None).to_string();
         assert!(!nested.contains("one system") && nested.ends_with("try a finer grid"), "{nested}");
     }
 }

@@ -43,19 +43,7 @@ impl FilmSolver {
 
     /// Evaluates the film model at nodes and faces and assembles `A`, `B`, `r0`.
     pub(super) fn assemble(&mut self, pb: &FilmProblem<'_>) {
-        let g = self.grid;
-        // Node values (duplicates take the canonical node's values).
-        for j in 0..g.ny {
-            for i in 0..g.nx {
-                let k = g.index(i, j);
-                let (ci, cj) = g.canonical(i, j);
-                let c = g.index(ci, cj);
-                self.gap[k] = pb.gap[c];
-                self.mu[k] = pb.viscosity.at(c);
-                self.node_film[k] = pb.model.local(pb.gap[c]);
-            }
-        }
-        self.assemble_from_nodes(pb);
+        self.assemble_reusing(pb, None);
     }
 
     /// As [`Self::assemble`], where the gap differs only at the canonical
@@ -66,6 +54,13 @@ impl FilmSolver {
     /// change a few nodes per assembly, and the model's lookups were the
     /// largest share of a cycle's time.
     pub(super) fn assemble_changed(&mut self, pb: &FilmProblem<'_>, base_film: &[crate::LocalFilm], changed: &[bool]) {
+        self.assemble_reusing(pb, Some((base_film, changed)));
+    }
+
+    /// The node values (duplicates take the canonical node's values), the
+    /// film model evaluated where `reuse` does not give it, then the rest of
+    /// the assembly.
+    fn assemble_reusing(&mut self, pb: &FilmProblem<'_>, reuse: Option<(&[crate::LocalFilm], &[bool])>) {
         let g = self.grid;
         for j in 0..g.ny {
             for i in 0..g.nx {
@@ -74,7 +69,10 @@ impl FilmSolver {
                 let c = g.index(ci, cj);
                 self.gap[k] = pb.gap[c];
                 self.mu[k] = pb.viscosity.at(c);
-                self.node_film[k] = if changed[c] { pb.model.local(pb.gap[c]) } else { base_film[k] };
+                self.node_film[k] = match reuse {
+                    Some((base, changed)) if !changed[c] => base[k],
+                    _ => pb.model.local(pb.gap[c]),
+                };
             }
         }
         self.assemble_from_nodes(pb);

@@ -386,14 +386,16 @@ impl FilmSolver {
                 }
             }
         }
-        (s.oil_volume, s.gap_volume) = self.volumes();
+        (s.oil_volume, s.gap_volume) = self.film_volumes();
         s.friction_power = -s.friction_moving * pb.speed;
         s
     }
 
-    /// The oil in the film and the volume of its gap over the unknowns that
-    /// are solved for, m^3.
-    pub(super) fn volumes(&self) -> (f64, f64) {
+    /// The oil in the film and the volume its gap holds, m^3, of the last
+    /// solve (over the unknowns that are solved for):
+    /// [`FilmSummary::oil_volume`] and [`FilmSummary::gap_volume`] without
+    /// the rest of the summary.
+    pub fn film_volumes(&self) -> (f64, f64) {
         let g = &self.grid;
         let jfo = self.options.cavitation == Cavitation::Jfo;
         let (mut oil, mut gap) = (0.0, 0.0);

@@ -537,13 +537,6 @@ impl FilmSolver {
         self.summarise(problem, stats)
     }
 
-    /// The oil in the film and the volume its gap holds, m^3, of the last
-    /// solve: [`FilmSummary::oil_volume`] and [`FilmSummary::gap_volume`]
-    /// without the rest of the summary.
-    pub fn film_volumes(&self) -> (f64, f64) {
-        self.volumes()
-    }
-
     /// Solves the film an instant after it stood steady at this gap, for a
     /// quasi-steady [`Storage::Squeeze`] under JFO.
     ///
