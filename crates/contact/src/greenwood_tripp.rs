@@ -189,11 +189,19 @@ struct Tables {
     f52: GtTable,
     f32: GtTable,
     f2: GtTable,
+    /// F_{7/2}, whose derivative is -(7/2) F_{5/2}: the pressure's integral
+    /// over the separation ([`GreenwoodTripp::pressure_integral`]).
+    f72: GtTable,
 }
 
 fn tables() -> &'static Tables {
     static TABLES: OnceLock<Tables> = OnceLock::new();
-    TABLES.get_or_init(|| Tables { f52: GtTable::build(2.5), f32: GtTable::build(1.5), f2: GtTable::build(2.0) })
+    TABLES.get_or_init(|| Tables {
+        f52: GtTable::build(2.5),
+        f32: GtTable::build(1.5),
+        f2: GtTable::build(2.0),
+        f72: GtTable::build(3.5),
+    })
 }
 
 /// Builds the tables now (about 30 ms, once per process) so the first solve
@@ -230,6 +238,28 @@ pub fn d_f_5_2(lambda: f64) -> f64 {
     }
     // df_cut of F_{5/2} is -(5/2) F_{3/2}(lambda_c).
     (-2.5 * t.f32.raw(lambda) - t.f52.df_cut).min(0.0)
+}
+
+/// int_lambda^inf F^_{5/2}(s) ds: the integral of the cut pressure integral.
+///
+/// With dF_{7/2}/ds = -(7/2) F_{5/2} and the cut's tangent
+/// F^_{5/2}(s) = F_{5/2}(s) - F_{5/2}(l_c) - F'_{5/2}(l_c)(s - l_c):
+///
+/// ```text
+/// int_lambda^l_c F^_{5/2} = (F_{7/2}(lambda) - F_{7/2}(l_c)) / (7/2)
+///                          - F_{5/2}(l_c)(l_c - lambda) + F'_{5/2}(l_c)(l_c - lambda)^2 / 2
+/// ```
+///
+/// and zero above l_c = [`LAMBDA_CUTOFF`].
+#[inline]
+pub fn integral_f_5_2(lambda: f64) -> f64 {
+    if !(lambda < LAMBDA_CUTOFF) {
+        return if lambda.is_nan() { f64::NAN } else { 0.0 };
+    }
+    let t = tables();
+    let r = LAMBDA_CUTOFF - lambda;
+    let v = (t.f72.raw(lambda) - t.f72.f_cut) / 3.5 - t.f52.f_cut * r + 0.5 * t.f52.df_cut * r * r;
+    v.max(0.0)
 }
 
 /// Composite surface roughness of the skirt/liner pair.
@@ -347,6 +377,17 @@ impl GreenwoodTripp {
             pressure: self.k_e_star * f_5_2(lambda),
             dpressure_dgap: self.k_e_star * d_f_5_2(lambda) / self.roughness.sigma,
         }
+    }
+
+    /// int_h^inf p_c(s) ds (Pa m): the pressure's integral over the
+    /// separation from h up (zero from [`Self::cutoff_gap`]), whose
+    /// derivative is -p_c(h). A film grid cell whose gap varies linearly
+    /// from h_0 to h_1 carries the mean pressure
+    /// (I(h_0) - I(h_1)) / (h_1 - h_0) exactly, however narrow its
+    /// contact strip.
+    #[inline]
+    pub fn pressure_integral(&self, h: f64) -> f64 {
+        self.k_e_star * self.roughness.sigma * integral_f_5_2(h / self.roughness.sigma)
     }
 
     /// Real-contact-area fraction A_r/A = pi^2 (eta beta sigma)^2 F_2(h/sigma),

@@ -379,6 +379,62 @@ struct RoughTable {
     /// Converged local gaps at the deepest node (coupled model), the start
     /// for solves below the table.
     bottom_gap: Vec<f64>,
+    /// `int_{d_i}^{d_last} p` per node, Pa m: the interpolant's integral,
+    /// for [`WavyContact::pressure_integral_continued`].
+    integral: Vec<f64>,
+}
+
+impl RoughTable {
+    /// The interval `[d_i, d_{i+1}]` that holds `d` (clamped to the table).
+    fn interval(&self, d: f64) -> usize {
+        let n = self.d.len();
+        self.d.partition_point(|&x| x <= d).clamp(1, n - 1) - 1
+    }
+
+    /// The interpolant's pressure and slope at `d` in interval `i`: cubic
+    /// Hermite in ln p where both ends carry load (the law is near
+    /// exponential in the separation), in p where one end is zero.
+    fn interpolate(&self, i: usize, d: f64) -> (f64, f64) {
+        let (d0, d1) = (self.d[i], self.d[i + 1]);
+        let h = d1 - d0;
+        let t = (d - d0) / h;
+        let (p, dp) = if self.p[i] > 0.0 && self.p[i + 1] > 0.0 {
+            let (g0, g1) = (self.p[i].ln(), self.p[i + 1].ln());
+            let (s0, s1) = (self.dp[i] / self.p[i], self.dp[i + 1] / self.p[i + 1]);
+            let (g, dg) = hermite(t, h, g0, s0, g1, s1);
+            let p = g.exp();
+            (p, dg * p)
+        } else {
+            hermite(t, h, self.p[i], self.dp[i], self.p[i + 1], self.dp[i + 1])
+        };
+        (p.max(0.0), dp)
+    }
+
+    /// `int_a^b p` of the interpolant within interval `i` (8-point
+    /// Gauss-Legendre: the interpolant is smooth inside an interval, and
+    /// the rule's error is below 1e-12 of the integral at the table's
+    /// spacing).
+    fn integrate(&self, i: usize, a: f64, b: f64) -> f64 {
+        let rule = gl8();
+        let mut f = |x: f64| self.interpolate(i, x).0;
+        rule.integrate(a, b, &mut f)
+    }
+
+    /// Fills [`Self::integral`] from the top node down.
+    fn with_integral(mut self) -> Self {
+        let n = self.d.len();
+        let mut integral = vec![0.0; n];
+        for i in (0..n.saturating_sub(1)).rev() {
+            integral[i] = integral[i + 1] + self.integrate(i, self.d[i], self.d[i + 1]);
+        }
+        self.integral = integral;
+        self
+    }
+}
+
+fn gl8() -> &'static GaussLegendre {
+    static RULE: std::sync::OnceLock<GaussLegendre> = std::sync::OnceLock::new();
+    RULE.get_or_init(|| GaussLegendre::new(8))
 }
 
 /// How the roughness on the crests is combined with the crests' elasticity.
@@ -498,20 +554,8 @@ impl WavyContact {
         if d < table.d[0] {
             return Err(ContactError::BeyondTable { separation: d, deepest: table.d[0] });
         }
-        let i = table.d.partition_point(|&x| x <= d).clamp(1, n - 1) - 1;
-        let (d0, d1) = (table.d[i], table.d[i + 1]);
-        let h = d1 - d0;
-        let t = (d - d0) / h;
-        let (p, dp) = if table.p[i] > 0.0 && table.p[i + 1] > 0.0 {
-            let (g0, g1) = (table.p[i].ln(), table.p[i + 1].ln());
-            let (s0, s1) = (table.dp[i] / table.p[i], table.dp[i + 1] / table.p[i + 1]);
-            let (g, dg) = hermite(t, h, g0, s0, g1, s1);
-            let p = g.exp();
-            (p, dg * p)
-        } else {
-            hermite(t, h, table.p[i], table.dp[i], table.p[i + 1], table.dp[i + 1])
-        };
-        let p = p.max(0.0);
+        let i = table.interval(d);
+        let (p, dp) = table.interpolate(i, d);
         Ok(WavyContactState {
             pressure: p,
             dpressure_dgap: dp.min(0.0),
@@ -542,6 +586,34 @@ impl WavyContact {
             }
             other => other.map(|s| (s, None)),
         }
+    }
+
+    /// `int_d^inf p` (Pa m) of [`Self::evaluate_continued`]'s pressure: zero
+    /// from the first contact up, the table's interpolant integrated exactly
+    /// within it (its derivative is minus that pressure to 1e-12), the
+    /// tangent below it. For the mean pressure of a film cell whose gap
+    /// varies linearly across it. Rough crests only: smooth crests have no
+    /// table and answer [`ContactError::InvalidParameter`].
+    pub fn pressure_integral_continued(&self, d: f64) -> Result<f64, ContactError> {
+        finite("separation", d)?;
+        let Some(table) = self.table.as_ref().filter(|t| !t.d.is_empty()) else {
+            return Err(ContactError::InvalidParameter {
+                name: "asperities",
+                value: 0.0,
+                reason: "the pressure integral is tabulated for rough crests only",
+            });
+        };
+        let n = table.d.len();
+        if d >= table.d[n - 1] {
+            return Ok(0.0);
+        }
+        if d < table.d[0] {
+            let (d0, p0, dp0) = (table.d[0], table.p[0], table.dp[0]);
+            let r = d0 - d;
+            return Ok(table.integral[0] + p0 * r - 0.5 * dp0 * r * r);
+        }
+        let i = table.interval(d);
+        Ok(table.integral[i + 1] + table.integrate(i, d, table.d[i + 1]))
     }
 
     /// The rough law solved directly (no table): slow, exact for the model.
@@ -614,7 +686,7 @@ impl WavyContact {
 
     fn build_table(&self) -> Result<RoughTable, ContactError> {
         let Some(gt) = &self.asperities else {
-            return Ok(RoughTable { d: vec![], p: vec![], dp: vec![], bottom_gap: vec![] });
+            return Ok(RoughTable { d: vec![], p: vec![], dp: vec![], bottom_gap: vec![], integral: vec![] });
         };
         let top = self.first_contact_separation();
         let depths = self.depths(gt.roughness().sigma());
@@ -650,7 +722,7 @@ impl WavyContact {
                 }
             }
         }
-        Ok(RoughTable { d, p, dp, bottom_gap })
+        Ok(RoughTable { d, p, dp, bottom_gap, integral: Vec::new() }.with_integral())
     }
 
     fn rough_exact(&self, d: f64) -> Result<WavyContactState, ContactError> {

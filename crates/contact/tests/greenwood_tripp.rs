@@ -242,3 +242,34 @@ fn bad_parameters_are_rejected() {
     let msg = Roughness::new(-2.0, 0.04, 0.001).unwrap_err().to_string();
     assert!(msg.contains("sigma") && msg.contains("-2"), "{msg}");
 }
+
+/// The pressure's integral over the separation, against a composite
+/// Simpson quadrature of the tabulated cut F^_{5/2} itself (a second method:
+/// the production value is a closed form in F_{7/2}, never a sum of F_{5/2}).
+/// Simpson with 4 000 panels of at most 0.005 has an error below 1e-12 of the
+/// integral; the table's 1e-10 sets the 1e-9 tolerance.
+#[test]
+fn pressure_integral_against_quadrature_of_the_pressure() {
+    use pfric_contact::greenwood_tripp::integral_f_5_2;
+    for &l in &[-11.0, -4.0, -1.0, 0.0, 0.5, 2.0, 3.7, 6.0, 7.9] {
+        let panels = 4000;
+        let step = (LAMBDA_CUTOFF - l) / panels as f64;
+        let mut sum = f_5_2(l) + f_5_2(LAMBDA_CUTOFF);
+        for i in 1..panels {
+            sum += if i % 2 == 1 { 4.0 } else { 2.0 } * f_5_2(l + i as f64 * step);
+        }
+        let simpson = sum * step / 3.0;
+        let v = integral_f_5_2(l);
+        assert!((v - simpson).abs() <= 1e-9 * simpson + 1e-28, "l={l}: {v} vs {simpson}");
+    }
+    assert_eq!(integral_f_5_2(LAMBDA_CUTOFF), 0.0);
+    assert_eq!(integral_f_5_2(9.0), 0.0);
+    // In SI units: the derivative of the integral is minus the pressure.
+    let gt = GreenwoodTripp::with_modulus(Roughness::new(0.5e-6, 0.04, 0.001).unwrap(), 100e9).unwrap();
+    for &h in &[-1e-6, 0.0, 0.4e-6, 1.5e-6, 3.5e-6] {
+        let dh = 1e-10;
+        let d = (gt.pressure_integral(h + dh) - gt.pressure_integral(h - dh)) / (2.0 * dh);
+        let p = gt.pressure(h);
+        assert!((d + p).abs() <= 1e-6 * p + 1e-3, "h={h}: {d} vs -{p}");
+    }
+}

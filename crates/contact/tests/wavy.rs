@@ -540,3 +540,41 @@ fn continued_law_is_the_tangent_below_the_table() {
     let slope = (above.pressure - below.pressure) / (2.0 * eps);
     assert!((slope / at.dpressure_dgap - 1.0).abs() < 1e-4, "{slope} vs {}", at.dpressure_dgap);
 }
+
+/// The pressure's integral over the separation, against a composite Simpson
+/// quadrature of the continued pressure (a second method: the production
+/// value sums the interpolant interval by interval with Gauss-Legendre).
+/// From below the table through its whole range to the first contact; the
+/// Simpson panels (20 000 over at most 14 um) are far below the table's
+/// spacing, so its error is near round-off against the 1e-6 tolerance,
+/// which the interpolant's kinks at the nodes (C1 only) set, plus 1e-12 of
+/// the deepest integral where the pressure is 1e-10 of its peak (the
+/// Hermite interval in p, not ln p, at the first contact).
+#[test]
+fn pressure_integral_against_quadrature_of_the_continued_pressure() {
+    let (a, sigma) = (5e-6, 0.4e-6);
+    let (wc, _) = rough_with(WaveShape::Sawtooth, a, 200e-6, sigma, RoughWaveModel::Coupled);
+    let top = wc.first_contact_separation();
+    let d0 = wc.deepest_separation().unwrap();
+    let p = |d: f64| wc.evaluate_continued(d).unwrap().0.pressure;
+    let scale = wc.pressure_integral_continued(d0).unwrap();
+    for d in [d0 - 2.0 * sigma, d0, 0.5 * (d0 + top), top - sigma, top - 0.1 * sigma] {
+        let panels = 20_000;
+        let step = (top - d) / panels as f64;
+        let mut sum = p(d) + p(top);
+        for i in 1..panels {
+            sum += if i % 2 == 1 { 4.0 } else { 2.0 } * p(d + i as f64 * step);
+        }
+        let simpson = sum * step / 3.0;
+        let v = wc.pressure_integral_continued(d).unwrap();
+        assert!((v - simpson).abs() <= 1e-6 * simpson + 1e-12 * scale, "d={d}: {v} vs {simpson}");
+        // Its derivative is minus the pressure.
+        let h = 1e-4 * sigma;
+        let slope = (wc.pressure_integral_continued(d + h).unwrap() - wc.pressure_integral_continued(d - h).unwrap())
+            / (2.0 * h);
+        assert!((slope + p(d)).abs() <= 1e-6 * p(d) + 1e-12 * scale / sigma, "d={d}: {slope} vs -{}", p(d));
+    }
+    assert_eq!(wc.pressure_integral_continued(top).unwrap(), 0.0);
+    let smooth = WavyContact::smooth(Waviness::new(WaveShape::Sawtooth, a, 200e-6).unwrap(), E_STAR).unwrap();
+    assert!(matches!(smooth.pressure_integral_continued(0.5 * a), Err(ContactError::InvalidParameter { .. })));
+}
