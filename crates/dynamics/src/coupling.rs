@@ -13,7 +13,8 @@ use pfric_reynolds::{
 };
 
 use crate::compliance::ComplianceMatrix;
-use crate::cycle::ode::{contact_pressure, BOUNDARY_PRESSURE};
+use crate::cycle::contact::{contact_pressure, ContactJacobian, ContactLaw};
+use crate::cycle::ode::BOUNDARY_PRESSURE;
 use crate::cycle::side::{SideEval, SideState};
 use crate::cycle::{Coupling, CycleCounters, EngineCase, NewtonSystem};
 use crate::skirt::SideMesh;
@@ -208,13 +209,13 @@ impl NewtonJacobian {
         compliance: &ComplianceMatrix,
         stiffness: Option<&std::sync::Arc<Stiffness>>,
         sensitivity: &[f64],
-        contact_slope: &[f64],
+        contact: &ContactJacobian,
     ) -> Self {
         use faer::linalg::matmul::matmul;
         use faer::{Accum, Mat, MatRef, Par};
         let n = compliance.len();
         let s = MatRef::from_column_major_slice(sensitivity, n, n);
-        let m = |r: usize, c: usize| s[(r, c)] + if r == c { contact_slope[c] } else { 0.0 };
+        let m = |r: usize, c: usize| s[(r, c)] + contact.entry(r, c);
         let (j, stiffness) = match stiffness {
             Some(st) => {
                 let (free, held) = (&st.free, &st.held);
@@ -225,8 +226,8 @@ impl NewtonJacobian {
             None => {
                 let c = MatRef::from_row_major_slice(compliance.as_row_major(), n, n);
                 let mut mm = s.to_owned();
-                for (k, d) in contact_slope.iter().enumerate() {
-                    mm[(k, k)] += d;
+                for (r, c, d) in contact.entries() {
+                    mm[(r, c)] += d;
                 }
                 let mut j = Mat::<f64>::identity(n, n);
                 matmul(j.as_mut(), Accum::Add, c, mm.as_ref(), -1.0, Par::Seq);
@@ -297,8 +298,9 @@ mod tests {
 
     /// A 6-node compliance whose nodes 0 and 5 are held (zero row and
     /// column), with unequal nodal areas (so `C` is not symmetric), and a
-    /// dense film sensitivity with a contact diagonal.
-    fn coupling_problem() -> (ComplianceMatrix, Vec<f64>, Vec<f64>) {
+    /// dense film sensitivity with a contact stencil (a row of six nodes:
+    /// each node's contact pressure also depends on its neighbours' gaps).
+    fn coupling_problem() -> (ComplianceMatrix, Vec<f64>, ContactJacobian) {
         let n = 6;
         let area = vec![1.0, 1.5, 0.7, 1.2, 0.9, 1.1];
         let mut g = vec![0.0; n * n];
@@ -322,8 +324,12 @@ mod tests {
                 }
             })
             .collect();
-        let slope = vec![-1e9, 0.0, -5e8, 0.0, -2e9, 0.0];
-        (compliance, sensitivity, slope)
+        let contact = ContactJacobian::with_entries(
+            n,
+            n,
+            &[(0, 0, -1e9), (2, 2, -5e8), (2, 3, -1e8), (4, 4, -2e9), (4, 3, -3e8), (3, 4, -2e8)],
+        );
+        (compliance, sensitivity, contact)
     }
 
     /// The stiffness form of the Newton coupling's step (K = C_FF^-1, held
@@ -385,12 +391,11 @@ pub(crate) const COMBINED_MAX_ITERATIONS: usize = 100;
 struct SkirtFoundation<'a> {
     compliance: &'a ComplianceMatrix,
     stiffness: Option<&'a std::sync::Arc<Stiffness>>,
-    wavy: Option<&'a pfric_contact::WavyContact>,
-    asperities: Option<&'a GreenwoodTripp>,
+    law: ContactLaw<'a>,
     mesh: &'a SideMesh,
     ca_deg: f64,
     contact: &'a mut [f64],
-    slope: &'a mut [f64],
+    jacobian: &'a mut ContactJacobian,
     load: &'a mut [f64],
 }
 
@@ -406,7 +411,7 @@ impl ElasticFoundation for SkirtFoundation<'_> {
     ) -> Result<(), DynamicsError> {
         // A node beyond the contact law's reach is an error only if the
         // answer has it (checked on the answer by the caller).
-        contact_pressure(self.wavy, self.asperities, self.mesh, self.ca_deg, gap, self.contact, self.slope)?;
+        contact_pressure(self.law, self.mesh, self.ca_deg, gap, self.contact, self.jacobian)?;
         for k in 0..gap.len() {
             self.load[k] = pressure[k] - BOUNDARY_PRESSURE + self.contact[k];
         }
@@ -426,7 +431,7 @@ impl ElasticFoundation for SkirtFoundation<'_> {
         for (r, c) in residual.iter_mut().zip(self.load.iter()) {
             *r += c;
         }
-        NewtonJacobian::new(self.compliance, self.stiffness, sensitivity, self.slope).solve(0.0, residual);
+        NewtonJacobian::new(self.compliance, self.stiffness, sensitivity, self.jacobian).solve(0.0, residual);
         Ok(())
     }
 
@@ -588,13 +593,12 @@ impl SideState {
             // Contact pressure from the gap to the crests' mean line, and
             // its slope (for the Newton coupling).
             let (peak, deepest) = contact_pressure(
-                self.wavy.as_ref(),
-                asperities,
+                ContactLaw::of(self.wavy.as_ref(), asperities),
                 mesh,
                 ca_deg,
                 &self.total,
                 &mut self.contact,
-                &mut self.contact_slope,
+                &mut self.contact_jacobian,
             )?;
             ev.peak_contact = peak;
             too_deep = deepest;
@@ -705,7 +709,7 @@ impl SideState {
                             c,
                             self.stiffness.as_ref(),
                             &self.sensitivity,
-                            &self.contact_slope,
+                            &self.contact_jacobian,
                         ));
                         self.jacobian_reuse.rebuilt(step);
                     }
@@ -741,12 +745,11 @@ impl SideState {
             let mut foundation = SkirtFoundation {
                 compliance: self.compliance.as_ref().expect("coupled"),
                 stiffness: self.stiffness.as_ref(),
-                wavy: self.wavy.as_ref(),
-                asperities,
+                law: ContactLaw::of(self.wavy.as_ref(), asperities),
                 mesh,
                 ca_deg,
                 contact: &mut self.contact,
-                slope: &mut self.contact_slope,
+                jacobian: &mut self.contact_jacobian,
                 load: &mut self.shear,
             };
             let options = CoupledOptions { tolerance, max_iterations: max_iterations.min(COMBINED_MAX_ITERATIONS) };
@@ -762,13 +765,12 @@ impl SideState {
                         self.total[k] = self.gap[k] + self.elastic[k];
                     }
                     let (peak, deepest) = contact_pressure(
-                        self.wavy.as_ref(),
-                        asperities,
+                        ContactLaw::of(self.wavy.as_ref(), asperities),
                         mesh,
                         ca_deg,
                         &self.total,
                         &mut self.contact,
-                        &mut self.contact_slope,
+                        &mut self.contact_jacobian,
                     )?;
                     ev.peak_contact = peak;
                     too_deep = deepest;

@@ -69,6 +69,7 @@ use crate::case::refined_film_nodes;
 use crate::piston::PistonInertia;
 use crate::DynamicsError;
 
+pub(crate) mod contact;
 pub(crate) mod ode;
 mod result;
 pub(crate) mod side;

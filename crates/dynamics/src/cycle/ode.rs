@@ -6,6 +6,7 @@ use pfric_contact::{GreenwoodTripp, WavyContact};
 use pfric_reynolds::waviness::WaveProfile;
 use pfric_reynolds::{FilmSolver, FilmSummary, SolverOptions};
 
+use super::contact::ContactJacobian;
 use super::side::{film_model, BalanceSums, FilmStart, SideEval, SideState};
 use super::{Coupling, CycleCounters, Engine, EngineCase, FilmStorage, MachiningWaviness, SideRow, Thermal, Viscosity};
 use crate::bdf::OdeSystem;
@@ -110,7 +111,7 @@ impl<'a> SkirtOde<'a> {
         let make = |mesh: &SideMesh, compliance: Option<ComplianceMatrix>| -> Result<SideState, DynamicsError> {
             let f = &case.film;
             let mesh = mesh.clone();
-            let n = mesh.grid.len();
+            let (n, nx) = (mesh.grid.len(), mesh.grid.nx);
             let options =
                 SolverOptions { cavitation: f.cavitation, tolerance: 1e-9, max_iterations: 100, ..Default::default() };
             let solver = FilmSolver::new(mesh.grid, options)
@@ -131,7 +132,7 @@ impl<'a> SkirtOde<'a> {
                 thermal_gap: vec![0.0; n],
                 mu: vec![0.0; n],
                 contact: vec![0.0; n],
-                contact_slope: vec![0.0; n],
+                contact_jacobian: ContactJacobian::new(nx, n),
                 total: vec![0.0; n],
                 shear: vec![0.0; n],
                 sensitivity: if newton { vec![0.0; n * n] } else { Vec::new() },
@@ -519,57 +520,6 @@ fn thermal_gap(
         *g = th.gap_change(mesh.radius, mesh.z[i], mesh.length, temps[i]);
     }
     Ok(())
-}
-
-/// Contact pressure and its slope `dp_c/dh` at each node's gap `total`
-/// (to the crests' mean line), into `contact` and `slope`; returns the
-/// peak contact pressure and, for a node deeper in the liner than the
-/// contact law reaches, the deepest such node's error and gap (an error
-/// if this iterate is the answer).
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn contact_pressure(
-    wavy: Option<&WavyContact>,
-    asperities: Option<&GreenwoodTripp>,
-    mesh: &SideMesh,
-    ca_deg: f64,
-    total: &[f64],
-    contact: &mut [f64],
-    slope: &mut [f64],
-) -> Result<(f64, Option<(DynamicsError, f64)>), DynamicsError> {
-    let mut peak = 0.0f64;
-    let mut too_deep: Option<(DynamicsError, f64)> = None;
-    for k in 0..total.len() {
-        let h = total[k];
-        let (pc, dpc) = match (wavy, asperities) {
-            (Some(w), _) => {
-                let contact_error = |source| DynamicsError::Contact {
-                    side: mesh.side.name(),
-                    ca_deg,
-                    depth_mm: mesh.z[k % mesh.grid.nx] * 1e3,
-                    angle_deg: mesh.theta[k / mesh.grid.nx].to_degrees(),
-                    gap_um: h * 1e6,
-                    source,
-                };
-                let (s, beyond) = w.evaluate_continued(h).map_err(contact_error)?;
-                // The deepest node's, raised if this iterate is the answer.
-                if let Some(e) = beyond {
-                    if too_deep.as_ref().is_none_or(|(_, deepest)| h < *deepest) {
-                        too_deep = Some((contact_error(e), h));
-                    }
-                }
-                (s.pressure, s.dpressure_dgap)
-            }
-            (None, Some(c)) => {
-                let a = c.pressure_and_derivative(h);
-                (a.pressure, a.dpressure_dgap)
-            }
-            (None, None) => (0.0, 0.0),
-        };
-        contact[k] = pc;
-        slope[k] = dpc;
-        peak = peak.max(pc);
-    }
-    Ok((peak, too_deep))
 }
 
 /// The film's and the contact's normal forces and moments, and their

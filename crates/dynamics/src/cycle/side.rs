@@ -8,6 +8,7 @@ use pfric_reynolds::flow_factors::PatirCheng;
 use pfric_reynolds::waviness::WavyFilmModel;
 use pfric_reynolds::{FilmModel, FilmSolver, FilmSummary, LocalFilm, Smooth};
 
+use super::contact::ContactJacobian;
 use super::{FilmBalance, MachiningWaviness, Snapshot, Texture};
 use crate::compliance::ComplianceMatrix;
 use crate::coupling::{JacobianReuse, NewtonJacobian, Stiffness};
@@ -29,8 +30,8 @@ pub(crate) struct SideState {
     pub(crate) thermal_gap: Vec<f64>,
     pub(crate) mu: Vec<f64>,
     pub(crate) contact: Vec<f64>,
-    /// d(contact pressure)/d(gap) per node, Pa/m.
-    pub(crate) contact_slope: Vec<f64>,
+    /// d(contact pressure)/d(gap) over each node's stencil, Pa/m.
+    pub(crate) contact_jacobian: ContactJacobian,
     pub(crate) total: Vec<f64>,
     pub(crate) shear: Vec<f64>,
     /// dp/dh of the film (n x n, column-major), for the Newton coupling.
