@@ -137,7 +137,7 @@ fn viscosity_4_2() {
 fn oil_film_4_3() {
     let (_d, rows) = sweep("4-3-oil-film", false);
     let (thin, base) = (run(&rows, "oil.film_um", "20"), run(&rows, "oil.film_um", "50"));
-    // Contact at 20 um: 0.15 J of 13.2 J on the shipped grid; below 3 %.
+    // Contact at 20 um: 0.06 J of 13.1 J on the shipped grid; below 3 %.
     assert!(f(thin, CONTACT) < 0.03 * f(thin, W), "contact at 20 um {} of {}", f(thin, CONTACT), f(thin, W));
     assert!(f(base, CONTACT) < 1e-6, "contact at 50 um {}", f(base, CONTACT));
     // Past the contact: more film, more drag (+16 %; 5 % margin).
@@ -148,22 +148,22 @@ fn oil_film_4_3() {
 /// Section 4.4 (20 um oil film): the thesis's friction falls slightly from
 /// 0 to 50 um, then rises (slap); 50 um is the optimum. pfric's has the same
 /// optimum: it falls steeply to 50 um (a tighter skirt shears a thinner
-/// film: 53.7, 24.3, 13.2 J at 0, 20, 50 um) and rises past it as the loose
-/// piston slaps onto the liner (slap energy 0.006, 0.68, 6.6 J at 20, 50,
-/// 100 um; contact 0, 0.15, 21.1 J).
+/// film: 52.0, 24.3, 13.1 J at 0, 20, 50 um) and rises past it as the loose
+/// piston slaps onto the liner (slap energy 0.006, 0.67, 6.2 J at 20, 50,
+/// 100 um; contact 0, 0.06, 16.8 J).
 #[test]
 #[ignore = "3 runs at 20 um oil film, the 125 um one slapping for eight cycles without becoming periodic: about 20 minutes; run with --ignored"]
 fn clearance_4_4() {
     let (_d, rows) = sweep("4-4-clearance", false);
     let c = |v: &str| run(&rows, "skirt.clearance_um", v);
     let (tight, base, loose) = (c("20"), c("50"), c("125"));
-    // The optimum at 50 um: 24.3 J at 20 um, 13.2 J at 50 um, 47.3 J at 125 um (10 % margins).
+    // The optimum at 50 um: 24.3 J at 20 um, 13.1 J at 50 um, 44.7 J at 125 um (10 % margins).
     above(f(tight, W), f(base, W), 0.10, "friction work 20 vs 50 um");
     above(f(loose, W), f(base, W), 0.10, "friction work 125 vs 50 um");
-    // The slap grows with the clearance (0.006, 0.68, 11.7 J at 20, 50, 125 um): 2x.
+    // The slap grows with the clearance (0.006, 0.67, 11.5 J at 20, 50, 125 um): 2x.
     assert!(f(loose, "slap_energy_j") > 2.0 * f(base, "slap_energy_j"));
     assert!(f(base, "slap_energy_j") > 2.0 * f(tight, "slap_energy_j"));
-    // ... and with it the contact: none at 20 um, 0.15 J at 50 um, 37.9 J at 125 um (2x).
+    // ... and with it the contact: none at 20 um, 0.06 J at 50 um, 34.3 J at 125 um (2x).
     assert!(
         f(loose, CONTACT) > 2.0 * f(base, CONTACT),
         "contact 125 um {} vs 50 um {}",
@@ -215,15 +215,15 @@ fn ovality_4_6() {
 
 /// Section 4.7 (100 um oil film, 20 um waviness): a smaller skirt raises
 /// contact friction sharply and lowers the hydrodynamic part, as in the
-/// thesis (full sweep: contact 0, 0, 3.7, 29.7, 57.1 J and hydrodynamic
-/// 18.7, 17.3, 16.7, 15.8, 14.1 J at 100, 94, 88, 82, 76 %; all five converge
+/// thesis (full sweep: contact 0, 0, 1.8, 24.2, 52.5 J and hydrodynamic
+/// 18.7, 17.3, 16.8, 16.2, 14.5 J at 100, 94, 88, 82, 76 %; all five converge
 /// on the shipped grid now).
 #[test]
 #[ignore = "2 runs, one pressed on the liner, about 3 minutes; run with --ignored"]
 fn skirt_size_4_7() {
     let (_d, rows) = sweep("4-7-skirt-size", false);
     let (full, small) = (run(&rows, "skirt.size_percent", "100"), run(&rows, "skirt.size_percent", "82"));
-    // Contact: none -> 29.7 J on the shipped grid; assert a factor of 10.
+    // Contact: none -> 24.2 J on the shipped grid; assert a factor of 10.
     assert!(
         f(small, CONTACT) > 10.0 * f(full, CONTACT),
         "contact 82 % {} vs 100 % {}",
@@ -237,9 +237,9 @@ fn skirt_size_4_7() {
 /// Section 4.8 (20 um clearance, 50 um oil film): the thesis's friction
 /// rises fast above about 5 um waviness; so does pfric's, now that its
 /// friction is the liner's traction (the groove flanks' pressure included):
-/// 25.27 J at 0.1 um, 27.69 J at 10 um, 38.82 J at 20 um. Before, by the
+/// 25.28 J at 0.1 um, 27.70 J at 10 um, 37.85 J at 20 um. Before, by the
 /// skirt's wall shear alone, the total fell with the waviness. The wavy crests
-/// touch only at 20 um (1.86 J). Roughness at 1/10 of the waviness is
+/// touch only at 20 um (0.80 J). Roughness at 1/10 of the waviness is
 /// negligible, as in the thesis.
 #[test]
 fn waviness_roughness_4_8() {
@@ -250,11 +250,13 @@ fn waviness_roughness_4_8() {
     let wavy = run(&rows, "label", "skirt.waviness_um=20");
     let rough = run(&rows, "label", "skirt.roughness_um=1");
     // The total rises with the waviness: +9.6 % from 0.1 to 10 um (assert
-    // 5 %), +40 % from 10 to 20 um (assert 20 %).
+    // 5 %), +37 % from 10 to 20 um (assert 20 %).
     above(f(base, W), f(smooth, W), 0.05, "friction work 10 vs 0.1 um waviness");
     above(f(wavy, W), f(base, W), 0.20, "friction work 20 vs 10 um waviness");
-    // The crests touch at 20 um (1.86 J of 38.8 J; assert 2 %), not at 10 or 0.1 um.
-    assert!(f(wavy, CONTACT) > 0.02 * f(wavy, W), "contact 20 um {} of {}", f(wavy, CONTACT), f(wavy, W));
+    // The crests touch at 20 um (0.80 J of 37.8 J, each node carrying the
+    // contact law's mean over its cell; 1.86 J when sampled at the nodes;
+    // assert 1 %), not at 10 or 0.1 um.
+    assert!(f(wavy, CONTACT) > 0.01 * f(wavy, W), "contact 20 um {} of {}", f(wavy, CONTACT), f(wavy, W));
     assert!(
         f(base, CONTACT) < 1e-6 && f(smooth, CONTACT) < 1e-6,
         "contact {} {}",

@@ -5,7 +5,7 @@
 //! (the waviness's amplitude, a few roughness heights), while where a
 //! skirt touches, its gap can rise by more than that within one cell. The
 //! thesis engine at 379 deg has 7.9 um at a side's edge row and 42 um one
-//! row in, against a reach of 11 um. Sampled at the node, the edge row's
+//! row in, against a reach of 11.6 um. Sampled at the node, the edge row's
 //! whole half cell carries the node's pressure, so the contact work fell
 //! from 4.83 to 2.72 to 2.05 J on 20 x 10, 30 x 15 and 40 x 20 nodes
 //! (docs/validation.md, "The film grid and the contact on the thesis
