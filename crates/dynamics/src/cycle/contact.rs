@@ -30,7 +30,7 @@
 //! m(alpha, beta) = 2 (I(alpha) - I(alpha + beta / 2)) / beta.
 //! ```
 //!
-//! Gauss-Legendre in `xi` ([`GAUSS_POINTS`]) then gives the quarter's mean
+//! Four-point Gauss-Legendre in `xi` then gives the quarter's mean
 //! `Q_eta`, and the same with the roles swapped `Q_xi`. The quarter's mean
 //! blends the two by where the gap varies most,
 //!
@@ -58,9 +58,6 @@ use pfric_contact::{ContactError, GreenwoodTripp, WavyContact};
 use crate::quadrature::GAUSS_LEGENDRE_4;
 use crate::skirt::SideMesh;
 use crate::DynamicsError;
-
-/// Gauss-Legendre points along the gentler direction of a quarter cell.
-pub(crate) const GAUSS_POINTS: usize = 4;
 
 /// Below this change of the gap along a line (m), the line's mean is its
 /// midpoint value: `2 (I(a) - I(a + d)) / 2d` would lose digits to
@@ -347,7 +344,7 @@ fn quarter_mean(law: ContactLaw<'_>, h: [f64; 4]) -> Result<(f64, [f64; 4]), Con
 fn exact_along_second(law: ContactLaw<'_>, h: [f64; 4]) -> Result<(f64, [f64; 4]), ContactError> {
     let [h00, h10, h01, h11] = h;
     let (mut q, mut dq) = (0.0, [0.0; 4]);
-    for &(x, weight) in GAUSS_LEGENDRE_4.iter().take(GAUSS_POINTS) {
+    for &(x, weight) in &GAUSS_LEGENDRE_4 {
         // The rule on [-1, 1] mapped to xi in [0, 1/2]; weights sum to 1.
         let xi = 0.25 * (1.0 + x);
         let wg = 0.5 * weight;
