@@ -513,7 +513,7 @@ impl WavyContact {
     }
 
     /// The deepest mean-plane separation [`Self::evaluate`] answers for rough
-    /// crests (every rigid local gap below -16 sigma), or None for smooth ones.
+    /// crests (every rigid local gap below -32 sigma), or None for smooth ones.
     pub fn deepest_separation(&self) -> Option<f64> {
         self.table.as_ref().and_then(|t| t.d.first().copied())
     }
@@ -670,12 +670,14 @@ impl WavyContact {
     /// Depths below first contact of the table nodes: sigma/4 steps over the
     /// first 12 sigma (where ln p bends on the roughness scale), then 6 %
     /// growth capped at A/16 (the crests' elastic scale), until every rigid
-    /// local gap is below -16 sigma.
+    /// local gap is below -32 sigma (a node of the film grid carrying a
+    /// localised contact as its cell's mean goes deep: the thesis engine at
+    /// 0.1 um waviness reached -16.5 sigma in a slap).
     fn depths(&self, sigma: f64) -> Vec<f64> {
         let a = self.wave.waviness.amplitude;
         let mut depths = vec![0.0];
         let mut u = 0.0;
-        let bottom = 2.0 * a + (LAMBDA_CUTOFF + 16.0) * sigma;
+        let bottom = 2.0 * a + (LAMBDA_CUTOFF + 32.0) * sigma;
         while u < bottom {
             let step = if u < 12.0 * sigma { 0.25 * sigma } else { (0.06 * u).min(a / 16.0).max(0.25 * sigma) };
             u += step;
