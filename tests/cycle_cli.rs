@@ -329,7 +329,7 @@ fn a_coupling_failure_is_retried_on_a_finer_grid_and_recorded() {
 }
 
 /// A skirt pressed into the liner deeper than the contact law reaches (every
-/// crest flat and its asperities compressed 16 sigma) stops at once with the
+/// crest flat and its asperities compressed 32 sigma) stops at once with the
 /// node, the gap and what to change, instead of solving the rough-crest
 /// problem directly at every node (which sat at 0 deg for minutes). A cold
 /// interference of 200 um, and the default thermal growth (about 200 um at a
