@@ -1,5 +1,7 @@
 //! Greenwood-Tripp integrals and pressure against independent references.
 
+mod common;
+
 use pfric_contact::greenwood_tripp::{d_f_5_2, f_2, f_3_2, f_5_2, gt_integral_quadrature, LAMBDA_CUTOFF, LAMBDA_MIN};
 use pfric_contact::{ContactError, GreenwoodTripp, Material, Roughness};
 use std::f64::consts::PI;
@@ -252,13 +254,7 @@ fn bad_parameters_are_rejected() {
 fn pressure_integral_against_quadrature_of_the_pressure() {
     use pfric_contact::greenwood_tripp::integral_f_5_2;
     for &l in &[-11.0, -4.0, -1.0, 0.0, 0.5, 2.0, 3.7, 6.0, 7.9] {
-        let panels = 4000;
-        let step = (LAMBDA_CUTOFF - l) / panels as f64;
-        let mut sum = f_5_2(l) + f_5_2(LAMBDA_CUTOFF);
-        for i in 1..panels {
-            sum += if i % 2 == 1 { 4.0 } else { 2.0 } * f_5_2(l + i as f64 * step);
-        }
-        let simpson = sum * step / 3.0;
+        let simpson = common::simpson(f_5_2, l, LAMBDA_CUTOFF, 4000);
         let v = integral_f_5_2(l);
         assert!((v - simpson).abs() <= 1e-9 * simpson + 1e-28, "l={l}: {v} vs {simpson}");
     }

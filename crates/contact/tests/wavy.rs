@@ -2,6 +2,8 @@
 //! Wavy-surface contact against closed forms, classical limits and an
 //! independent boundary-element solution.
 
+mod common;
+
 use pfric_contact::{
     dilogarithm, ContactError, ElasticWave, GreenwoodTripp, RoughWaveModel, Roughness, WaveShape, Waviness, WavyContact,
 };
@@ -545,7 +547,7 @@ fn continued_law_is_the_tangent_below_the_table() {
 /// quadrature of the continued pressure (a second method: the production
 /// value sums the interpolant interval by interval with Gauss-Legendre).
 /// From below the table through its whole range to the first contact; the
-/// Simpson panels (20 000 over at most 14 um) are far below the table's
+/// Simpson panels (20 000 over at most 27 um) are far below the table's
 /// spacing, so its error is near round-off against the 1e-6 tolerance,
 /// which the interpolant's kinks at the nodes (C1 only) set, plus 1e-12 of
 /// the deepest integral where the pressure is 1e-10 of its peak (the
@@ -559,13 +561,7 @@ fn pressure_integral_against_quadrature_of_the_continued_pressure() {
     let p = |d: f64| wc.evaluate_continued(d).unwrap().0.pressure;
     let scale = wc.pressure_integral_continued(d0).unwrap();
     for d in [d0 - 2.0 * sigma, d0, 0.5 * (d0 + top), top - sigma, top - 0.1 * sigma] {
-        let panels = 20_000;
-        let step = (top - d) / panels as f64;
-        let mut sum = p(d) + p(top);
-        for i in 1..panels {
-            sum += if i % 2 == 1 { 4.0 } else { 2.0 } * p(d + i as f64 * step);
-        }
-        let simpson = sum * step / 3.0;
+        let simpson = common::simpson(p, d, top, 20_000);
         let v = wc.pressure_integral_continued(d).unwrap();
         assert!((v - simpson).abs() <= 1e-6 * simpson + 1e-12 * scale, "d={d}: {v} vs {simpson}");
         // Its derivative is minus the pressure.
