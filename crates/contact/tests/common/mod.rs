@@ -3,7 +3,7 @@
 /// Composite Simpson's rule of `f` over `[a, b]` with `panels` (even)
 /// panels: the second method the pressure integrals are checked against.
 pub fn simpson(f: impl Fn(f64) -> f64, a: f64, b: f64, panels: usize) -> f64 {
-    assert!(panels % 2 == 0, "Simpson's rule needs an even panel count");
+    assert!(panels.is_multiple_of(2), "Simpson's rule needs an even panel count");
     let step = (b - a) / panels as f64;
     let mut sum = f(a) + f(b);
     for i in 1..panels {
