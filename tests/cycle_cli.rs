@@ -420,20 +420,41 @@ fn fe_compliance_file_reproduces_the_built_in_model() {
     assert!((rigid - built_in).abs() > 1e-3 * built_in, "the compliance must matter: rigid {rigid} J");
 }
 
+/// The shipped case on a dry liner (`oil.film_um = 0`) with its compliant
+/// skirt: nothing damps the piston, which bounces on its asperities every
+/// few degrees, so the run stops in its first cycle on the limit of impacts
+/// with a message naming both ways on (an oil film, or the limit raised),
+/// summary.json records the failure and cycle.csv keeps the rows computed
+/// before it. (Before the limit it crept on 2000 steps a degree for 23
+/// minutes before stopping on the step budget in cycle 4.)
+#[test]
+fn a_dry_liner_stops_on_its_rattle() {
+    let dir = tempfile::tempdir().unwrap();
+    let (err, s) = failing_case(dir.path(), &["oil.film_um=0", "film.axial_nodes=8", "film.circumferential_nodes=4"]);
+    assert!(err.contains("the skirt struck the liner 25 times in this cycle"), "{err}");
+    assert!(err.contains("oil.film_um") && err.contains("solver.max_impacts_per_cycle = 24"), "{err}");
+    assert_eq!(s["status"], "failed", "{s}");
+    assert_eq!(s["incomplete_cycle"], 1, "{s}");
+    let rows = std::fs::read_to_string(dir.path().join("cycle.csv")).unwrap().lines().count() - 1;
+    assert_eq!(s["incomplete_rows"].as_u64().unwrap() as usize, rows, "{s}");
+    assert!(rows > 100, "{rows} rows before the stop");
+}
+
 /// Issue 10's dry skirt, `--set oil.film_um=0`: the transient film holds no
 /// oil from the first step on (the start holds only what the supply brings),
 /// so the skirt carries its whole load on contact: hydrodynamic work below
 /// 0.1 % of the total and no film force in any row, on the rigid skirt and on
 /// the compliant one with the elastic squeeze (the default). One cycle on the
 /// 8 x 4 grid: without a film to damp it the piston rattles and does not
-/// become periodic, which does not matter for the count. The legacy
+/// become periodic, which does not matter for the count (so the limit on its
+/// impacts is lifted; `a_dry_liner_stops_on_its_rattle` has it). The legacy
 /// quasi-steady film on the same dry skirt expels oil it does not hold
 /// wherever the gap closes (measured: 16 J of "hydrodynamic" work out of
 /// 17 J), so the check has teeth.
 #[test]
 fn a_dry_skirt_carries_its_whole_load_on_contact() {
     let dir = tempfile::tempdir().unwrap();
-    let dry = ["--set", "oil.film_um=0", "--set", "solver.max_cycles=1"];
+    let dry = ["--set", "oil.film_um=0", "--set", "solver.max_cycles=1", "--set", "solver.max_impacts_per_cycle=100000"];
     for (name, model) in [("rigid", "rigid"), ("compliant", "built-in")] {
         let m = format!("compliance.model={model}");
         let s = run_case(dir.path(), name, 8, &[&dry[..], &["--set", &m]].concat());

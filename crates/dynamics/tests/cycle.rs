@@ -135,6 +135,55 @@ const NEWTON: Coupling = Coupling::Newton {
 };
 const FIXED_POINT: Coupling = Coupling::FixedPoint { relaxation: 0.5, tolerance: 1e-8, max_iterations: 200 };
 
+/// A dry liner (no oil on it) has nothing to damp the piston's lateral
+/// motion: the skirt bounces on its asperities, and the run stops as
+/// `Rattling` once the impacts of one cycle exceed the limit, in cycle 1,
+/// with the rows computed so far and the count per side. The impacts are
+/// counted at the integrator's steps, so each side has at least as many as
+/// the touch-downs its 1-deg rows show. The damped reference engine runs
+/// under the same limit (with no impact at all).
+#[test]
+fn a_dry_liner_stops_on_its_impacts_and_a_damped_piston_runs() {
+    let touchdowns = |rows: &[pfric_dynamics::cycle::CycleRow], side: usize| {
+        rows.windows(2)
+            .filter(|w| w[0].sides[side].contact_force == 0.0 && w[1].sides[side].contact_force != 0.0)
+            .count()
+    };
+    let r = result();
+    assert_eq!(r.summary.impacts, [0, 0]);
+    let limit = CycleOptions::default().max_impacts_per_cycle;
+
+    // The compliant skirt with the transient film, which keeps the liner
+    // dry (the quasi-steady one expels oil it does not hold wherever the gap
+    // closes), and the shipped case's 10 um waviness: on the reference
+    // engine's smooth skirt the asperity contact is so stiff that its first
+    // bounce already stops on the step budget (at 15 deg, within a second).
+    let mut dry = squeezing(NEWTON);
+    dry.film.oil_film = Some(0.0);
+    dry.texture.waviness = Some(pfric_dynamics::cycle::MachiningWaviness {
+        profile: pfric_reynolds::waviness::WaveProfile::Sawtooth,
+        amplitude: 10e-6,
+        wavelength: 0.25e-3,
+    });
+    (dry.film.axial_nodes, dry.film.circumferential_nodes) = (8, 4);
+    match run(&dry, &CycleOptions { max_cycles: 1, ..Default::default() }, &mut Silent) {
+        Err(e @ CycleError::Rattling { .. }) => {
+            let text = e.to_string();
+            assert!(text.contains("oil.film_um") && text.contains("solver.max_impacts_per_cycle"), "{text}");
+            let CycleError::Rattling { cycle, ca_deg, impacts, partial_rows, .. } = e else { unreachable!() };
+            assert_eq!((cycle, impacts[0] + impacts[1]), (1, limit + 1), "{impacts:?}");
+            let last = partial_rows.last().expect("rows before the stop").ca_deg;
+            assert!(ca_deg >= last && ca_deg < last + 1.0, "stopped at {ca_deg} after the row at {last}");
+            let seen = [touchdowns(&partial_rows, 0), touchdowns(&partial_rows, 1)];
+            assert!(seen[0] + seen[1] > 0 && seen[0] <= impacts[0] && seen[1] <= impacts[1], "{seen:?} {impacts:?}");
+        }
+        Ok(r) => panic!("expected the rattle to stop the run; it ran with impacts {:?}", r.summary.impacts),
+        Err(e) => panic!("expected the rattle to stop the run, got: {e}"),
+    }
+    let zero = CycleOptions { max_impacts_per_cycle: 0, ..Default::default() };
+    assert!(run(&dry, &zero, &mut Silent).unwrap_err().to_string().contains("max_impacts_per_cycle"));
+}
+
 /// Both couplings solve the same equations (the quasi-static deformation,
 /// which is all the fixed-point iteration can carry), `dh = C p_total(h0 +
 /// dh)` to 0.01 um at every evaluation, so their cycles agree to what that
@@ -343,3 +392,4 @@ fn an_observer_stops_the_run_at_a_row() {
     assert_eq!(observer.seen.len(), 10);
     assert_eq!(err.to_string(), "cancelled in cycle 1 at crank angle 9 deg");
 }
+

@@ -142,6 +142,7 @@ pub static KEYS: &[KeySpec] = &[
     real("solver.output_step_deg", 0.1, 10.0, 1.0, "deg", D::Real(1.0), "Output step (must divide 720)."),
     real("solver.max_step_deg", 0.01, 30.0, 1.0, "deg", D::Real(2.0), "Largest integrator step."),
     KeySpec { path: "solver.refine_on_failure", kind: Kind::Bool, unit: "-", default: D::Bool(true), doc: "When the deformation coupling fails to converge, run the case once more on a film grid 1.5 times as fine each way (recorded in summary.json as `first_attempt`, and in the film_*_nodes figures).", applies: Applies::Always },
+    KeySpec { path: "solver.max_impacts_per_cycle", kind: Kind::Int { min: 1, max: 1_000_000 }, unit: "-", default: D::Int(pfric_dynamics::cycle::MAX_IMPACTS_PER_CYCLE as i64), doc: "Impacts of the skirt on the liner (both sides) allowed in one cycle before the run stops: a piston damped by its oil film slaps a few times a cycle (0-7 measured), a dry liner rattles on its asperities about 100 times, without end and with a friction that depends on the integrator's tolerance (48 % between solver.rtol 1e-4 and 1e-5 over a cycle) (summary.json's `thrust_impacts`, `antithrust_impacts` give the count).", applies: Applies::Always },
     real("solver.max_dh_over_h", 0.001, 10.0, 1.0, "-", D::Real(0.1), "Largest relative change of the film thickness in one integrator step (the thesis's dh/h control, Eq. 5.31; 10 practically turns it off)."),
 ];
 
@@ -579,6 +580,7 @@ pub fn build(v: &Values) -> Result<CycleCase> {
         output_step_deg: v.real("solver.output_step_deg"),
         max_step_deg: v.real("solver.max_step_deg"),
         max_dh_over_h: v.real("solver.max_dh_over_h"),
+        max_impacts_per_cycle: v.int("solver.max_impacts_per_cycle") as usize,
         refine_on_failure: v.bool("solver.refine_on_failure"),
         ..CycleOptions::default()
     };

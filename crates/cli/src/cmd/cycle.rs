@@ -324,6 +324,11 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
     )?;
     writeln!(
         out,
+        "  impacts on the liner  {} thrust, {} anti-thrust (last cycle)",
+        result.summary.impacts[0], result.summary.impacts[1]
+    )?;
+    writeln!(
+        out,
         "  {} after {} cycles; {} film solves, {} factorisations, {} BDF steps, {:.2} s",
         if result.summary.periodic { "periodic" } else { "NOT periodic" },
         result.summary.cycles_to_periodic,

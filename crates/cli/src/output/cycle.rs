@@ -179,7 +179,9 @@ fn json_number(v: f64) -> Value {
 /// (`(in - out - stored) / max(in, out)`), `film_friction_work_j` (the liner's
 /// traction), `squeeze_work_j`, `dissipation_j` (by quadrature of the velocity
 /// profile) and `energy_balance` (`(friction + squeeze - dissipation) /
-/// dissipation`).
+/// dissipation`), and `impacts` (the skirt's impacts on the liner over the
+/// last cycle: steps at which the side comes within the asperities' reach
+/// after one with no contact).
 pub fn summary_json(result: &CycleResult, extra: Map<String, Value>) -> Value {
     let s = &result.summary;
     let c = &result.counters;
@@ -231,6 +233,9 @@ pub fn summary_json(result: &CycleResult, extra: Map<String, Value>) -> Value {
         real("squeeze_work_j", b.squeeze_work);
         real("dissipation_j", b.dissipation);
         real("energy_balance", b.energy_balance);
+    }
+    for (side, n) in SIDE_PREFIXES.iter().zip(s.impacts) {
+        m.insert(format!("{side}impacts"), Value::from(n));
     }
     m.insert("periodic".to_string(), Value::Bool(s.periodic));
     m.insert(
@@ -426,6 +431,7 @@ pub(crate) mod tests {
             peak_film_pressure: 3.5e7,
             peak_film_pressure_ca_deg: 378.0,
             slap_energy: 0.02,
+            impacts: [3, 1],
             max_dh_over_h: 0.08,
             max_dh_over_h_ca_deg: 372.5,
             film_nodes: [6, 4],
@@ -614,6 +620,7 @@ pub(crate) mod tests {
         assert_relative_eq!(f("min_gap_ca_deg"), 90.0);
         assert_relative_eq!(f("peak_contact_pressure_mpa"), 20.0, max_relative = 1e-12);
         assert_relative_eq!(f("slap_energy_j"), 0.02);
+        assert_eq!((json["thrust_impacts"].as_u64(), json["antithrust_impacts"].as_u64()), (Some(3), Some(1)));
         assert_relative_eq!(f("peak_film_pressure_mpa"), 35.0, max_relative = 1e-12);
         assert_relative_eq!(f("peak_film_pressure_ca_deg"), 378.0);
         assert_relative_eq!(f("max_dh_over_h"), 0.08);

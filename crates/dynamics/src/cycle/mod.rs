@@ -110,6 +110,10 @@ pub struct CycleOptions {
     /// rows before the run stops as [`CycleError::Stalled`]
     /// ([`MAX_STEPS_PER_DEGREE`]).
     pub max_steps_per_degree: usize,
+    /// Impacts of the skirt on the liner (both sides) allowed in one cycle
+    /// before the run stops as [`CycleError::Rattling`]
+    /// ([`MAX_IMPACTS_PER_CYCLE`]).
+    pub max_impacts_per_cycle: usize,
     /// When the deformation coupling fails, run the case once more on a film
     /// grid 1.5 times as fine each way ([`run_refining`]).
     pub refine_on_failure: bool,
@@ -128,6 +132,7 @@ impl Default for CycleOptions {
             max_step_deg: 2.0,
             max_dh_over_h: 0.1,
             max_steps_per_degree: MAX_STEPS_PER_DEGREE,
+            max_impacts_per_cycle: MAX_IMPACTS_PER_CYCLE,
             refine_on_failure: false,
         }
     }
@@ -150,6 +155,9 @@ impl CycleOptions {
         }
         if self.max_steps_per_degree == 0 {
             return Err(DynamicsError::invalid("solver.max_steps_per_degree", "0; must be at least 1"));
+        }
+        if self.max_impacts_per_cycle == 0 {
+            return Err(DynamicsError::invalid("solver.max_impacts_per_cycle", "0; must be at least 1"));
         }
         Ok(())
     }
@@ -196,6 +204,26 @@ fn lateral_energy(inertia: &PistonInertia, de: [f64; 2]) -> f64 {
 /// outcome never depends on the machine's load.
 pub const MAX_STEPS_PER_DEGREE: usize = 2000;
 
+/// Impacts of the skirt on the liner (both sides together) allowed in one
+/// cycle before the run stops as [`CycleError::Rattling`], by default.
+///
+/// An impact is an accepted integrator step at which a side comes within the
+/// asperities' reach after a step with none of its nodes there. A piston
+/// damped by its squeeze film slaps a few times a cycle: measured 0 on the
+/// shipped case, 5 on the thesis engine at 50 um oil film, 7 at 150 um
+/// clearance (the shipped grid's loosest slapper). A dry liner
+/// (`oil.film_um = 0`) has nothing damping the piston's lateral motion: it
+/// bounces on its asperities every 5-15 deg of crank angle, about 100
+/// impacts a cycle (on 20 x 10 and on 10 x 5), and with the contact's
+/// friction feeding the rattle its bounces grow until the integrator needs
+/// steps of 1e-4 deg (the stop on the step budget, [`MAX_STEPS_PER_DEGREE`],
+/// then took 23 minutes). Such a rattle's friction is the integrator's, not
+/// the design's: over the first cycle on 10 x 5, 386 J at `rtol` 1e-4 and
+/// 261 J at 1e-5. 24 is three times the most any damped run here
+/// needs, and stops a dry liner within its first half cycle. A count, not a
+/// time, so the outcome never depends on the machine's load.
+pub const MAX_IMPACTS_PER_CYCLE: usize = 24;
+
 /// Runs cycles from a centred piston until periodic and reports the last.
 pub fn run(
     engine: &Engine,
@@ -238,6 +266,9 @@ pub fn run(
     let mut t0 = 0.0;
     // The integrator's counts of the cycles done (its stats restart each cycle).
     let mut done = [0usize; 4];
+    // Whether each side was within the asperities' reach at the last
+    // accepted step (set from the start's evaluation in cycle 1).
+    let mut touching = [false; 2];
     for cycle in 1..=options.max_cycles {
         // Each cycle starts its works and balances at zero.
         y0[4..].iter_mut().for_each(|w| *w = 0.0);
@@ -253,6 +284,9 @@ pub fn run(
             )
         })?;
         ode.restart_balances();
+        if cycle == 1 {
+            touching = ode.last.map(|side| side.fx_contact != 0.0);
+        }
         let t_end = t0 + t_cycle;
         bdf.set_stop_time(Some(t_end));
         let mut rows = Vec::with_capacity(n_out + 1);
@@ -268,6 +302,9 @@ pub fn run(
         let mut cycle_snaps = Vec::new();
         let mut k_out = 0usize;
         let mut steps_since_row = 0usize;
+        // Impacts of each side in this cycle; `touching` carries over from
+        // the step before (across cycles too).
+        let mut impacts = [0usize; 2];
         loop {
             // The integrator's new point is accepted (the transient film
             // steps from it next); the rows inside the step it ended are
@@ -278,6 +315,23 @@ pub fn run(
                     let c = counters_so_far(&ode, bdf.stats(), done);
                     fail(cycle, t_new, BdfError::Rhs { t: t_new, source: e }, &mut rows, c)
                 })?;
+                for (si, side) in ode.last.iter().enumerate() {
+                    let now = side.fx_contact != 0.0;
+                    if now && !touching[si] {
+                        impacts[si] += 1;
+                    }
+                    touching[si] = now;
+                }
+                if impacts[0] + impacts[1] > options.max_impacts_per_cycle {
+                    return Err(CycleError::Rattling {
+                        cycle,
+                        ca_deg: (omega * t_new).to_degrees().rem_euclid(720.0),
+                        impacts,
+                        limit: options.max_impacts_per_cycle,
+                        partial_rows: rows,
+                        counters: counters_so_far(&ode, bdf.stats(), done),
+                    });
+                }
             }
             // Output rows up to the current integrator time.
             while k_out <= n_out {
@@ -373,6 +427,7 @@ pub fn run(
         summary.max_dh_over_h = max_dh;
         summary.max_dh_over_h_ca_deg = max_dh_ca;
         summary.slap_energy = slap;
+        summary.impacts = impacts;
         summary.cycles_to_periodic = cycle;
         summary.last_cycle_change = change;
         if change <= options.periodic_tolerance {

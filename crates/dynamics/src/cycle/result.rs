@@ -115,6 +115,10 @@ pub struct CycleSummary {
     pub peak_film_pressure_ca_deg: f64,
     /// Lateral kinetic energy lost over the cycle (sum of its decreases), J.
     pub slap_energy: f64,
+    /// Impacts of the skirt on the liner over the cycle, per side (thrust,
+    /// anti-thrust): the accepted integrator steps at which the side comes
+    /// within the asperities' reach after a step with no contact at all.
+    pub impacts: [usize; 2],
     /// Largest relative change of the gap over one integrator step.
     pub max_dh_over_h: f64,
     /// Crank angle at the end of that step, degrees.
@@ -298,6 +302,36 @@ pub enum CycleError {
         /// The run's work counters up to the stall.
         counters: CycleCounters,
     },
+    /// The skirt struck the liner more often in one cycle than any
+    /// film-damped piston does ([`CycleOptions::max_impacts_per_cycle`]):
+    /// nothing damps its lateral motion (the model has no structural
+    /// damping), so it rattles on its asperities without end, never becomes
+    /// periodic, and the integrator must follow each bounce. Its friction
+    /// would then hinge on the integrator's tolerance, not on the design.
+    #[error(
+        "cycle {cycle}, crank angle {ca_deg:.1} deg: the skirt struck the liner {} times in this cycle (thrust {}, \
+         anti-thrust {}; solver.max_impacts_per_cycle = {limit}): nothing damps the piston's lateral motion, so it \
+         rattles on its asperity contact without end and its friction would depend on the integrator's tolerance, not \
+         on the design (the model has no structural damping; only the oil film damps the piston); give the liner an \
+         oil film (oil.film_um), or raise solver.max_impacts_per_cycle to follow the rattle anyway",
+        impacts[0] + impacts[1],
+        impacts[0],
+        impacts[1]
+    )]
+    Rattling {
+        /// Cycle, 1-based.
+        cycle: usize,
+        /// Crank angle of the impact that exceeded the limit, degrees.
+        ca_deg: f64,
+        /// Impacts so far in this cycle, per side (thrust, anti-thrust).
+        impacts: [usize; 2],
+        /// The limit it exceeded.
+        limit: usize,
+        /// The output rows of the failing cycle up to the stop.
+        partial_rows: Vec<CycleRow>,
+        /// The run's work counters up to the stop.
+        counters: CycleCounters,
+    },
     /// A friction work came out negative.
     #[error(
         "the {part} friction work is {work:.3e} J over the cycle: friction cannot give energy to the piston; \
@@ -324,6 +358,7 @@ impl CycleError {
             CycleError::Input(_)
             | CycleError::NegativeWork { .. }
             | CycleError::Stalled { .. }
+            | CycleError::Rattling { .. }
             | CycleError::Cancelled { .. } => None,
         }
     }
@@ -341,7 +376,9 @@ impl CycleError {
     /// bad input, a negative work or a cancelled run).
     pub fn counters(&self) -> Option<&CycleCounters> {
         match self {
-            CycleError::Integrator { counters, .. } | CycleError::Stalled { counters, .. } => Some(counters),
+            CycleError::Integrator { counters, .. }
+            | CycleError::Stalled { counters, .. }
+            | CycleError::Rattling { counters, .. } => Some(counters),
             CycleError::Input(_) | CycleError::NegativeWork { .. } | CycleError::Cancelled { .. } => None,
         }
     }
@@ -349,9 +386,9 @@ impl CycleError {
     /// The cycle a failure happened in and the output rows it had computed.
     pub fn partial_rows(&self) -> Option<(usize, &[CycleRow])> {
         match self {
-            CycleError::Integrator { cycle, partial_rows, .. } | CycleError::Stalled { cycle, partial_rows, .. } => {
-                Some((*cycle, partial_rows))
-            }
+            CycleError::Integrator { cycle, partial_rows, .. }
+            | CycleError::Stalled { cycle, partial_rows, .. }
+            | CycleError::Rattling { cycle, partial_rows, .. } => Some((*cycle, partial_rows)),
             CycleError::Input(_) | CycleError::NegativeWork { .. } | CycleError::Cancelled { .. } => None,
         }
     }
