@@ -454,7 +454,8 @@ fn a_dry_liner_stops_on_its_rattle() {
 #[test]
 fn a_dry_skirt_carries_its_whole_load_on_contact() {
     let dir = tempfile::tempdir().unwrap();
-    let dry = ["--set", "oil.film_um=0", "--set", "solver.max_cycles=1", "--set", "solver.max_impacts_per_cycle=100000"];
+    let dry =
+        ["--set", "oil.film_um=0", "--set", "solver.max_cycles=1", "--set", "solver.max_impacts_per_cycle=100000"];
     for (name, model) in [("rigid", "rigid"), ("compliant", "built-in")] {
         let m = format!("compliance.model={model}");
         let s = run_case(dir.path(), name, 8, &[&dry[..], &["--set", &m]].concat());

@@ -392,4 +392,3 @@ fn an_observer_stops_the_run_at_a_row() {
     assert_eq!(observer.seen.len(), 10);
     assert_eq!(err.to_string(), "cancelled in cycle 1 at crank angle 9 deg");
 }
-
