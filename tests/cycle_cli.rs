@@ -431,8 +431,9 @@ fn fe_compliance_file_reproduces_the_built_in_model() {
 fn a_dry_liner_stops_on_its_rattle() {
     let dir = tempfile::tempdir().unwrap();
     let (err, s) = failing_case(dir.path(), &["oil.film_um=0", "film.axial_nodes=8", "film.circumferential_nodes=4"]);
-    assert!(err.contains("the skirt struck the liner 25 times in this cycle"), "{err}");
-    assert!(err.contains("oil.film_um") && err.contains("solver.max_impacts_per_cycle = 24"), "{err}");
+    let limit = pfric_dynamics::cycle::MAX_IMPACTS_PER_CYCLE;
+    assert!(err.contains(&format!("the skirt struck the liner {} times in this cycle", limit + 1)), "{err}");
+    assert!(err.contains("oil.film_um") && err.contains(&format!("solver.max_impacts_per_cycle = {limit}")), "{err}");
     assert_eq!(s["status"], "failed", "{s}");
     assert_eq!(s["incomplete_cycle"], 1, "{s}");
     let rows = std::fs::read_to_string(dir.path().join("cycle.csv")).unwrap().lines().count() - 1;

@@ -135,6 +135,36 @@ const NEWTON: Coupling = Coupling::Newton {
 };
 const FIXED_POINT: Coupling = Coupling::FixedPoint { relaxation: 0.5, tolerance: 1e-8, max_iterations: 200 };
 
+/// A coupling that fails at the integrator's iterates (here a fixed-point
+/// iteration allowed only 3 sweeps, far too few to meet 1e-8 m) makes every
+/// failed step retry shorter; once a cycle has more failed evaluations than
+/// its budget the run stops as `Unconverging` at the accepted point before
+/// the failures, with the count, the last failure's crank angle and message, the rows so far, the failures among
+/// the counters, and the retry on a finer grid offered (a coupling failure).
+#[test]
+fn a_run_whose_evaluations_keep_failing_stops_on_its_budget() {
+    let starved = compliant(Coupling::FixedPoint { relaxation: 0.5, tolerance: 1e-8, max_iterations: 3 });
+    let options = CycleOptions { max_cycles: 1, max_failed_evaluations_per_cycle: 5, ..Default::default() };
+    match run(&starved, &options, &mut Silent) {
+        Err(e @ CycleError::Unconverging { .. }) => {
+            assert!(e.is_coupling_failure());
+            let text = e.to_string();
+            assert!(text.contains("6 evaluations") && text.contains("fixed-point"), "{text}");
+            assert!(text.contains("oil.film_um") && text.contains("film.axial_nodes"), "{text}");
+            let counters = *e.counters().expect("counters");
+            let CycleError::Unconverging { cycle, failures, last_ca_deg, ca_deg, .. } = e else { unreachable!() };
+            assert_eq!((cycle, failures, counters.failed_evaluations), (1, 6, 6));
+            // The failure was at a trial step from the accepted point the
+            // run stopped at, at most one largest step (2 deg) ahead.
+            assert!(ca_deg <= last_ca_deg && last_ca_deg <= ca_deg + 2.0, "failure at {last_ca_deg}, stop at {ca_deg}");
+        }
+        Ok(r) => panic!("expected the failures to stop the run; it ran ({} failed)", r.counters.failed_evaluations),
+        Err(e) => panic!("expected the failures to stop the run, got: {e}"),
+    }
+    let zero = CycleOptions { max_failed_evaluations_per_cycle: 0, ..options };
+    assert!(run(&starved, &zero, &mut Silent).unwrap_err().to_string().contains("max_failed_evaluations_per_cycle"));
+}
+
 /// A dry liner (no oil on it) has nothing to damp the piston's lateral
 /// motion: the skirt bounces on its asperities, and the run stops as
 /// `Rattling` once the impacts of one cycle exceed the limit, in cycle 1,

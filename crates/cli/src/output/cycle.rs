@@ -169,7 +169,8 @@ fn json_number(v: f64) -> Value {
 /// `cycle_changes_um` (one per cycle run, `null` for the first, which has
 /// nothing to compare with), `output_rows`, `snapshots`, and the counters
 /// `reynolds_solves`, `factorizations`, `film_newton_iterations`,
-/// `bdf_steps`, `bdf_rejected_steps`, `bdf_limited_steps`, `bdf_newton_failures`, `rhs_evaluations`, `jacobians`,
+/// `bdf_steps`, `bdf_rejected_steps`, `bdf_limited_steps`, `bdf_newton_failures`, `rhs_evaluations`,
+/// `failed_evaluations`, `jacobians`,
 /// `coupling_iterations`, `coupling_jacobians`, `coupling_stalls`,
 /// `coupling_levenberg`, `coupling_combined`, `combined_iterations`, `rows_as_steps` (totals over the run), and
 /// `reynolds_solves_per_cycle`, `factorizations_per_cycle`,
@@ -339,7 +340,7 @@ pub fn write_snapshots(dir: &Path, result: &CycleResult) -> Result<Vec<PathBuf>>
 
 /// The work counters of summary.json by key, totals over the run: a
 /// finished run's and, up to its failure, a failed run's.
-pub fn counter_fields(c: &CycleCounters) -> [(&'static str, usize); 18] {
+pub fn counter_fields(c: &CycleCounters) -> [(&'static str, usize); 19] {
     [
         ("reynolds_solves", c.reynolds_solves),
         ("factorizations", c.factorizations),
@@ -351,6 +352,7 @@ pub fn counter_fields(c: &CycleCounters) -> [(&'static str, usize); 18] {
         ("bdf_limited_steps", c.bdf_limited),
         ("bdf_newton_failures", c.bdf_newton_failures),
         ("rhs_evaluations", c.rhs_evaluations),
+        ("failed_evaluations", c.failed_evaluations),
         ("jacobians", c.jacobians),
         ("coupling_iterations", c.coupling_iterations),
         ("coupling_jacobians", c.coupling_jacobians),
@@ -587,6 +589,7 @@ pub(crate) mod tests {
             "bdf_limited_steps",
             "bdf_newton_failures",
             "rhs_evaluations",
+            "failed_evaluations",
             "jacobians",
             "coupling_iterations",
             "coupling_jacobians",

@@ -114,6 +114,9 @@ pub struct CycleOptions {
     /// before the run stops as [`CycleError::Rattling`]
     /// ([`MAX_IMPACTS_PER_CYCLE`]).
     pub max_impacts_per_cycle: usize,
+    /// Failed right-hand sides allowed in one cycle before the run stops as
+    /// [`CycleError::Unconverging`] ([`MAX_FAILED_EVALUATIONS_PER_CYCLE`]).
+    pub max_failed_evaluations_per_cycle: usize,
     /// When the deformation coupling fails, run the case once more on a film
     /// grid 1.5 times as fine each way ([`run_refining`]).
     pub refine_on_failure: bool,
@@ -133,6 +136,7 @@ impl Default for CycleOptions {
             max_dh_over_h: 0.1,
             max_steps_per_degree: MAX_STEPS_PER_DEGREE,
             max_impacts_per_cycle: MAX_IMPACTS_PER_CYCLE,
+            max_failed_evaluations_per_cycle: MAX_FAILED_EVALUATIONS_PER_CYCLE,
             refine_on_failure: false,
         }
     }
@@ -155,6 +159,9 @@ impl CycleOptions {
         }
         if self.max_steps_per_degree == 0 {
             return Err(DynamicsError::invalid("solver.max_steps_per_degree", "0; must be at least 1"));
+        }
+        if self.max_failed_evaluations_per_cycle == 0 {
+            return Err(DynamicsError::invalid("solver.max_failed_evaluations_per_cycle", "0; must be at least 1"));
         }
         if self.max_impacts_per_cycle == 0 {
             return Err(DynamicsError::invalid("solver.max_impacts_per_cycle", "0; must be at least 1"));
@@ -209,20 +216,40 @@ pub const MAX_STEPS_PER_DEGREE: usize = 2000;
 ///
 /// An impact is an accepted integrator step at which a side comes within the
 /// asperities' reach after a step with none of its nodes there. A piston
-/// damped by its squeeze film slaps a few times a cycle: measured 0 on the
-/// shipped case, 5 on the thesis engine at 50 um oil film, 7 at 150 um
-/// clearance (the shipped grid's loosest slapper). A dry liner
-/// (`oil.film_um = 0`) has nothing damping the piston's lateral motion: it
-/// bounces on its asperities every 5-15 deg of crank angle, about 100
-/// impacts a cycle (on 20 x 10 and on 10 x 5), and with the contact's
-/// friction feeding the rattle its bounces grow until the integrator needs
-/// steps of 1e-4 deg (the stop on the step budget, [`MAX_STEPS_PER_DEGREE`],
-/// then took 23 minutes). Such a rattle's friction is the integrator's, not
-/// the design's: over the first cycle on 10 x 5, 386 J at `rtol` 1e-4 and
-/// 261 J at 1e-5. 24 is three times the most any damped run here
-/// needs, and stops a dry liner within its first half cycle. A count, not a
-/// time, so the outcome never depends on the machine's load.
-pub const MAX_IMPACTS_PER_CYCLE: usize = 24;
+/// damped by its squeeze film slaps a few times a cycle, in bursts after the
+/// dead centres: measured 0 on the shipped case, 5 on the thesis engine at
+/// 50 um oil film, 6 at 150 um clearance, and at most 16 on the robustness
+/// grid's loosest skirts (design 3, 148 um: 11 thrust-side touch-downs
+/// between 369 and 407 deg, the skirt's waviness crests engaging and letting
+/// go as it slaps through its film). A dry liner (`oil.film_um = 0`) has
+/// nothing damping the piston's lateral motion: it bounces on its
+/// asperities every 5-15 deg all cycle long, about 100 impacts a cycle (on
+/// 20 x 10 and on 10 x 5), and with the contact's friction feeding the
+/// rattle its bounces grow until the integrator needs steps of 1e-4 deg (the
+/// stop on the step budget, [`MAX_STEPS_PER_DEGREE`], then took 23
+/// minutes). Such a rattle's friction is the integrator's, not the design's:
+/// over the first cycle on 10 x 5, 386 J at `rtol` 1e-4 and 261 J at 1e-5.
+/// 48 is three times the most any damped run here needs, and stops a dry
+/// liner within its first cycle. A count, not a time, so the outcome never
+/// depends on the machine's load.
+pub const MAX_IMPACTS_PER_CYCLE: usize = 48;
+
+/// Failed right-hand sides allowed in one cycle before the run stops as
+/// [`CycleError::Unconverging`], by default.
+///
+/// A failed evaluation (the film or the coupling not converging at the
+/// integrator's iterate) is retried with a shorter step, and the integrator
+/// gives up only after ten failures in a row on one step, so a run that
+/// fails at nearly every step could otherwise take nine failures a step for
+/// the whole step budget ([`MAX_STEPS_PER_DEGREE`]), each costing the
+/// coupling's full iteration budget (about half a second on 20 x 10):
+/// robustness design 24 before the combined system's polish failed 470
+/// times in its first 31 deg and took 233 s to stall. The robustness grid's
+/// 24 runs measured at stop 25 (ids 0-23, all converging) had at most 188
+/// corrector failures over a whole run of three cycles (each failed
+/// evaluation is one); 300 a cycle stops a run that keeps failing within a
+/// few minutes at worst without touching any of them. A count, not a time.
+pub const MAX_FAILED_EVALUATIONS_PER_CYCLE: usize = 300;
 
 /// Runs cycles from a centred piston until periodic and reports the last.
 pub fn run(
@@ -305,6 +332,7 @@ pub fn run(
         // Impacts of each side in this cycle; `touching` carries over from
         // the step before (across cycles too).
         let mut impacts = [0usize; 2];
+        let failed_before = ode.counters.failed_evaluations;
         loop {
             // The integrator's new point is accepted (the transient film
             // steps from it next); the rows inside the step it ended are
@@ -396,6 +424,20 @@ pub fn run(
             }
             bdf.step(&mut ode)
                 .map_err(|e| fail(cycle, bdf.t(), e, &mut rows, counters_so_far(&ode, bdf.stats(), done)))?;
+            let failures = ode.counters.failed_evaluations - failed_before;
+            if failures > options.max_failed_evaluations_per_cycle {
+                let (t_last, last_failure) = ode.last_failure.take().unwrap_or_default();
+                return Err(CycleError::Unconverging {
+                    cycle,
+                    ca_deg: (omega * bdf.t()).to_degrees().rem_euclid(720.0),
+                    failures,
+                    limit: options.max_failed_evaluations_per_cycle,
+                    last_ca_deg: (omega * t_last).to_degrees().rem_euclid(720.0),
+                    last_failure,
+                    partial_rows: rows,
+                    counters: counters_so_far(&ode, bdf.stats(), done),
+                });
+            }
             steps_since_row += 1;
             let y_new: [f64; NSTATE] = bdf.y().try_into().expect("state dimension");
             let dh = ode.dh_over_h(&y_prev, &y_new);

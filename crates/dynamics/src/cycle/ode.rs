@@ -38,6 +38,8 @@ pub(crate) struct SkirtOde<'a> {
     pub(crate) counters: CycleCounters,
     pub(crate) last: [SideEval; 2],
     pub(crate) last_residual: f64,
+    /// The time and message of the last right-hand side that failed.
+    pub(crate) last_failure: Option<(f64, String)>,
     pub(crate) temps: Vec<f64>,
     /// Largest `dh/h` per integrator step (Eq. 5.31).
     pub(crate) max_dh_over_h: f64,
@@ -162,6 +164,7 @@ impl<'a> SkirtOde<'a> {
             counters: CycleCounters::default(),
             last: [SideEval::default(); 2],
             last_residual: 0.0,
+            last_failure: None,
             temps: vec![0.0; n],
             max_dh_over_h,
             accepted: None,
@@ -433,7 +436,12 @@ impl OdeSystem for SkirtOde<'_> {
 
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), DynamicsError> {
         self.counters.rhs_evaluations += 1;
-        self.evaluate(t, y, dydt)
+        let result = self.evaluate(t, y, dydt);
+        if let Err(e) = &result {
+            self.counters.failed_evaluations += 1;
+            self.last_failure = Some((t, e.to_string()));
+        }
+        result
     }
 
     /// Forward differences in the four mechanical states only: nothing

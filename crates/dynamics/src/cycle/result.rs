@@ -164,6 +164,10 @@ pub struct CycleCounters {
     pub bdf_newton_failures: usize,
     /// Right-hand-side evaluations.
     pub rhs_evaluations: usize,
+    /// Right-hand sides that failed (a film or coupling that did not
+    /// converge at the integrator's iterate), each retried with a shorter
+    /// step.
+    pub failed_evaluations: usize,
     /// Jacobian evaluations.
     pub jacobians: usize,
     /// Coupling iterations (fixed-point or Newton; each is one film solve
@@ -332,6 +336,36 @@ pub enum CycleError {
         /// The run's work counters up to the stop.
         counters: CycleCounters,
     },
+    /// More right-hand sides failed in one cycle than a run that is going on
+    /// needs ([`CycleOptions::max_failed_evaluations_per_cycle`]): each
+    /// failure (a film or coupling that did not converge at the
+    /// integrator's iterate) is retried with a shorter step and costs the
+    /// coupling's whole iteration budget, so a run that fails at every step
+    /// creeps for minutes before it meets the step budget.
+    #[error(
+        "cycle {cycle}, crank angle {ca_deg:.2} deg: {failures} evaluations of the film and the deformation failed \
+         to converge in this cycle (each retried with a shorter step; at most {limit} allowed); the last, at \
+         {last_ca_deg:.2} deg: {last_failure}. The coupling cannot solve the film here (a film starved in contact, \
+         most likely): try more oil (oil.film_um) or a finer film grid (film.axial_nodes, film.circumferential_nodes)"
+    )]
+    Unconverging {
+        /// Cycle, 1-based.
+        cycle: usize,
+        /// Crank angle at the stop, degrees.
+        ca_deg: f64,
+        /// Failed evaluations in this cycle.
+        failures: usize,
+        /// The limit they exceeded.
+        limit: usize,
+        /// Crank angle of the last failure, degrees.
+        last_ca_deg: f64,
+        /// The last failure's message.
+        last_failure: String,
+        /// The output rows of the failing cycle up to the stop.
+        partial_rows: Vec<CycleRow>,
+        /// The run's work counters up to the stop.
+        counters: CycleCounters,
+    },
     /// A friction work came out negative.
     #[error(
         "the {part} friction work is {work:.3e} J over the cycle: friction cannot give energy to the piston; \
@@ -359,16 +393,19 @@ impl CycleError {
             | CycleError::NegativeWork { .. }
             | CycleError::Stalled { .. }
             | CycleError::Rattling { .. }
+            | CycleError::Unconverging { .. }
             | CycleError::Cancelled { .. } => None,
         }
     }
 
     /// Whether the run failed in the deformation coupling (which a finer film
-    /// grid mends, [`crate::cycle::run_refining`]).
+    /// grid mends, [`crate::cycle::run_refining`]): at one step, or at too
+    /// many in a cycle.
     pub fn is_coupling_failure(&self) -> bool {
         matches!(
             self,
             CycleError::Integrator { source: BdfError::Rhs { source: DynamicsError::Coupling { .. }, .. }, .. }
+                | CycleError::Unconverging { .. }
         )
     }
 
@@ -378,7 +415,8 @@ impl CycleError {
         match self {
             CycleError::Integrator { counters, .. }
             | CycleError::Stalled { counters, .. }
-            | CycleError::Rattling { counters, .. } => Some(counters),
+            | CycleError::Rattling { counters, .. }
+            | CycleError::Unconverging { counters, .. } => Some(counters),
             CycleError::Input(_) | CycleError::NegativeWork { .. } | CycleError::Cancelled { .. } => None,
         }
     }
@@ -388,7 +426,8 @@ impl CycleError {
         match self {
             CycleError::Integrator { cycle, partial_rows, .. }
             | CycleError::Stalled { cycle, partial_rows, .. }
-            | CycleError::Rattling { cycle, partial_rows, .. } => Some((*cycle, partial_rows)),
+            | CycleError::Rattling { cycle, partial_rows, .. }
+            | CycleError::Unconverging { cycle, partial_rows, .. } => Some((*cycle, partial_rows)),
             CycleError::Input(_) | CycleError::NegativeWork { .. } | CycleError::Cancelled { .. } => None,
         }
     }
