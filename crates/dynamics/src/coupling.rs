@@ -296,6 +296,32 @@ impl NewtonJacobian {
 mod tests {
     use super::*;
 
+    /// The nested budget follows its stated rule: full until a handover,
+    /// short for RECENT_HANDOVER converged evaluations after the last one,
+    /// full again at once where the combined system failed too.
+    #[test]
+    fn nested_budget_is_short_only_after_a_recent_handover() {
+        let mut b = NestedBudget::default();
+        assert_eq!(b.iterations(), NESTED_NEWTON_BUDGET);
+        b.converged();
+        assert_eq!(b.iterations(), NESTED_NEWTON_BUDGET);
+        b.handed_over();
+        for _ in 0..RECENT_HANDOVER {
+            assert_eq!(b.iterations(), SHORT_NESTED_BUDGET);
+            b.converged();
+        }
+        assert_eq!(b.iterations(), NESTED_NEWTON_BUDGET);
+        b.handed_over();
+        b.converged();
+        b.handed_over();
+        for _ in 0..RECENT_HANDOVER - 1 {
+            b.converged();
+        }
+        assert_eq!(b.iterations(), SHORT_NESTED_BUDGET, "a handover restarts the count");
+        b.failed();
+        assert_eq!(b.iterations(), NESTED_NEWTON_BUDGET);
+    }
+
     /// A 6-node compliance whose nodes 0 and 5 are held (zero row and
     /// column), with unequal nodal areas (so `C` is not symmetric), and a
     /// dense film sensitivity with a contact stencil (a row of six nodes:
@@ -379,6 +405,66 @@ mod tests {
 /// Iterations of the nested Newton coupling (a film converged at each
 /// deformation) before the combined system takes over.
 pub(crate) const NESTED_NEWTON_BUDGET: usize = 40;
+
+/// Iterations of the nested Newton coupling, within [`RECENT_HANDOVER`]
+/// evaluations of a handover to the combined system ([`NestedBudget`]).
+pub(crate) const SHORT_NESTED_BUDGET: usize = 8;
+
+/// Converged nested evaluations after a handover during which a side keeps
+/// the short budget.
+pub(crate) const RECENT_HANDOVER: usize = 32;
+
+/// How many iterations a side's nested Newton coupling gets before the
+/// combined system takes over, under the nested-then-combined coupling
+/// ([`NewtonSystem::NestedThenCombined`]).
+///
+/// Where the nested coupling converges it does so in a few iterations (about
+/// three a side and evaluation on the shipped case and on the robustness
+/// grid); where the film's rupture moves with the deformation it cycles
+/// through its whole budget of [`NESTED_NEWTON_BUDGET`] film solves, and the
+/// combined system then solves the same point in a few iterations. Such
+/// points come in spells: robustness design 24 (a 2.2 um oil film in
+/// contact) handed over at an evaluation of nearly every step from 17 deg on,
+/// between evaluations that converged nested, 43 film solves a step. Within
+/// [`RECENT_HANDOVER`] converged evaluations of a handover the nested
+/// coupling gets [`SHORT_NESTED_BUDGET`] iterations; a handover restarts
+/// that count. Where the combined system fails too the side returns to the
+/// full budget, so the integrator's retry at a shorter step takes the path
+/// it took before. Both systems meet the same tolerance, so the budget moves
+/// results by no more than that tolerance, and a run that never hands over
+/// never leaves the full budget.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct NestedBudget {
+    /// Converged evaluations left with the short budget.
+    recent: usize,
+}
+
+impl NestedBudget {
+    /// Iterations of the nested coupling at the next evaluation.
+    pub(crate) fn iterations(&self) -> usize {
+        if self.recent > 0 {
+            SHORT_NESTED_BUDGET
+        } else {
+            NESTED_NEWTON_BUDGET
+        }
+    }
+
+    /// The nested coupling converged.
+    pub(crate) fn converged(&mut self) {
+        self.recent = self.recent.saturating_sub(1);
+    }
+
+    /// The nested coupling spent its budget and the combined system
+    /// converged.
+    pub(crate) fn handed_over(&mut self) {
+        self.recent = RECENT_HANDOVER;
+    }
+
+    /// Neither converged.
+    pub(crate) fn failed(&mut self) {
+        self.recent = 0;
+    }
+}
 
 /// Newton iterations of the combined system (film, deformation and contact
 /// as one system) before it gives up: it converges in 5 to 30 where it
@@ -517,10 +603,12 @@ impl SideState {
             // iterations or cycles; past its budget the combined system
             // takes over.
             (Some(_), Coupling::Newton { system: NewtonSystem::Combined, .. }) => 1,
-            (Some(_), Coupling::Newton { max_iterations, .. }) => max_iterations.min(NESTED_NEWTON_BUDGET),
+            (Some(_), Coupling::Newton { max_iterations, .. }) => max_iterations.min(self.nested_budget.iterations()),
             _ => 1,
         };
         let coupled = self.compliance.is_some() && !matches!(case.coupling, Coupling::Rigid);
+        let nested_then_combined =
+            coupled && matches!(case.coupling, Coupling::Newton { system: NewtonSystem::NestedThenCombined, .. });
         let elastic_squeeze = coupled && case.elastic_squeeze;
         let mut converged = !coupled;
         let mut change = 0.0;
@@ -572,6 +660,8 @@ impl SideState {
         let mut last_stats = None;
         // The combined system's iterations and film residual, where it failed.
         let mut combined = None;
+        // The combined system converged after the nested coupling had not.
+        let mut handed_over = false;
         for iteration in 0..iterations {
             // Gap with the current deformation.
             for k in 0..self.gap.len() {
@@ -778,6 +868,7 @@ impl SideState {
                     self.jacobian_reuse = JacobianReuse::default();
                     converged = true;
                     change = outcome.residual;
+                    handed_over = true;
                 }
                 Err(CoupledError::Foundation(e)) => return Err(e),
                 Err(CoupledError::Film(source)) => {
@@ -788,6 +879,13 @@ impl SideState {
                     change = deformation_residual;
                     combined = Some((spent, film_residual));
                 }
+            }
+        }
+        if nested_then_combined {
+            match (converged, handed_over) {
+                (true, false) => self.nested_budget.converged(),
+                (true, true) => self.nested_budget.handed_over(),
+                (false, _) => self.nested_budget.failed(),
             }
         }
         if !converged {

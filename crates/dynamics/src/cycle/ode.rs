@@ -11,7 +11,7 @@ use super::side::{film_model, BalanceSums, FilmStart, SideEval, SideState};
 use super::{Coupling, CycleCounters, Engine, EngineCase, FilmStorage, MachiningWaviness, SideRow, Thermal, Viscosity};
 use crate::bdf::OdeSystem;
 use crate::compliance::ComplianceMatrix;
-use crate::coupling::{CouplingPoint, JacobianReuse, Stiffness};
+use crate::coupling::{CouplingPoint, JacobianReuse, NestedBudget, Stiffness};
 use crate::liner::SkirtOilTemperature;
 use crate::lubricant::Oil;
 use crate::piston::{PistonInertia, PistonLoads};
@@ -140,6 +140,7 @@ impl<'a> SkirtOde<'a> {
                 sensitivity: if newton { vec![0.0; n * n] } else { Vec::new() },
                 newton: None,
                 jacobian_reuse: JacobianReuse::default(),
+                nested_budget: NestedBudget::default(),
                 stiffness,
                 newton_step: vec![0.0; n],
                 best_elastic: vec![0.0; n],

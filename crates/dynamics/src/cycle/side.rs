@@ -11,7 +11,7 @@ use pfric_reynolds::{FilmModel, FilmSolver, FilmSummary, LocalFilm, Smooth};
 use super::contact::ContactJacobian;
 use super::{FilmBalance, MachiningWaviness, Snapshot, Texture};
 use crate::compliance::ComplianceMatrix;
-use crate::coupling::{JacobianReuse, NewtonJacobian, Stiffness};
+use crate::coupling::{JacobianReuse, NestedBudget, NewtonJacobian, Stiffness};
 use crate::skirt::SideMesh;
 use crate::DynamicsError;
 
@@ -40,6 +40,8 @@ pub(crate) struct SideState {
     pub(crate) newton: Option<NewtonJacobian>,
     /// When the Newton coupling rebuilds `newton`.
     pub(crate) jacobian_reuse: JacobianReuse,
+    /// The nested Newton coupling's budget at the next evaluation.
+    pub(crate) nested_budget: NestedBudget,
     /// `K = C^-1` for the Newton coupling's stiffness form (None: singular
     /// `C`, or no Newton coupling).
     pub(crate) stiffness: Option<std::sync::Arc<Stiffness>>,
