@@ -135,8 +135,8 @@ fn shipped_case_runs_and_writes_its_outputs() {
     // integrator holds near 1e-3 of the oil through the film per step), and
     // the liner's friction work plus the squeeze work equals the viscous
     // dissipation by quadrature of the velocity profile to the coarse 12 x 6
-    // grid's discretisation error (a few percent; 0.6 % on the shipped 20 x
-    // 10 grid).
+    // grid's discretisation error (measured -2.9e-3 and 4.4e-3; -4.5e-5 and
+    // 1.6e-3 on the shipped 20 x 10 grid).
     for side in ["thrust", "antithrust"] {
         let m = s[format!("{side}_mass_balance")].as_f64().unwrap();
         let e = s[format!("{side}_energy_balance")].as_f64().unwrap();

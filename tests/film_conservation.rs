@@ -158,8 +158,10 @@ fn grooved_couette_film_balances_through_its_flanks() {
         energy.push(resolved.f("energy_balance").abs());
     }
     assert!(errors[1] < 0.02 && errors[1] < errors[0], "{errors:?}");
-    // The resolved film's nodal dissipation differences p' across the
-    // sawtooth's drop: first order in the groove resolution.
+    // The resolved film's friction takes p' from nodal differences across
+    // the sawtooth's drop: first order in the groove resolution (measured
+    // -1.3e-2 and -6.6e-3 with 64 and 128 nodes a groove; the dissipation's
+    // pressure part is summed over the faces, where the drop sits).
     assert!(energy[1] < 0.01 && energy[1] < 0.7 * energy[0], "{energy:?}");
     assert!(homog.f("energy_balance").abs() < 1e-9, "{}", homog.f("energy_balance"));
 }

@@ -327,7 +327,8 @@ fn elastic_squeeze_changes_the_cycle_and_keeps_the_balances() {
     // on this 14 x 7 grid: 5e-3 on the thrust side). Energy: the liner's
     // friction work plus the squeeze work against the dissipation by
     // quadrature, to the coarse grid's discretisation error (measured
-    // -1.9e-2 at most; 6e-3 on the shipped 20 x 10 grid).
+    // 4.0e-3 at most with the dissipation's pressure part summed over the
+    // faces; -1.9e-2 with it from nodal differences).
     let worst = |r: &CycleResult| r.summary.balances.iter().fold(0.0f64, |m, b| m.max(b.mass_balance.abs()));
     for b in &with.summary.balances {
         assert!(b.mass_balance.abs() < 1e-3, "{b:?}");

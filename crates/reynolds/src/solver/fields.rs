@@ -16,6 +16,28 @@
 //! fraction of a JFO film, 0 in a starved inlet's layer). The edge flows are
 //! the face fluxes of the assembly between edge and first interior nodes, so
 //! the summary's oil balance holds to round-off.
+//!
+//! The summary's dissipation takes the Couette part at the nodes and the
+//! pressure-driven part (the `d_cross`, `d_x`, `d_y` terms) on the faces,
+//! as the assembly models each face: two half cells in series, each with its
+//! own node's film, carrying the face's pressure flow per unit width `q`
+//! (`G_ab (p_a - p_b)` over the face's width), so that half `n` has the
+//! gradient `-q / g_n` (`g_n = conductance / (12 mu)`). Over the face's dual cell of `dx` by the face length
+//! `w`:
+//!
+//! ```text
+//! D_face = sum over n = a, b of (dx / 2) w [ (q / g_n)^2 d_n / mu_n - U (q / g_n) d_cross_n ].
+//! ```
+//!
+//! For a smooth film (`d = h^3 / 12`) this is `G_ab (p_a - p_b)^2`, the
+//! scheme's own discrete energy, so the balance `friction + squeeze -
+//! dissipation` then measures the friction's quadrature and the solve, not a
+//! quadrature of `|grad p|^2` from nodal differences: where the gap changes
+//! by a large factor between neighbours (a skirt pressed against the liner at
+//! its clamped ring-belt edge while its middle deflects away: 20, 8, 11,
+//! 21 um on three cells), nodal differences of the pressure misjudge the
+//! dissipation at first order in the grid (docs/grid-study.md) while the
+//! face form keeps the flux the scheme conserves.
 
 use super::{Cavitation, Edge, FilmProblem, FilmSolver, SolveStats, NONE};
 
@@ -78,8 +100,10 @@ pub struct FilmSummary {
     /// Power the squeeze puts into the film, `-sum (p - p_b) d(theta h_T)/dt`
     /// over the control volumes, W.
     pub squeeze_power: f64,
-    /// Viscous dissipation, the integral of [`FilmSolver::dissipation_density`], W.
-    /// Energy balance: `friction_power + squeeze_power`.
+    /// Viscous dissipation, W: the Couette part of
+    /// [`FilmSolver::dissipation_density`] integrated over the nodes, the
+    /// pressure-driven part summed over the faces of the scheme (module
+    /// docs). Energy balance: `friction_power + squeeze_power`.
     pub dissipation: f64,
     /// Flows out through the edges.
     pub flows: EdgeFlows,
@@ -332,7 +356,7 @@ impl FilmSolver {
                 s.friction_moving += a * tm;
                 s.wall_shear_stationary += a * ts;
                 s.friction_stationary += a * self.stationary_traction(i, j);
-                s.dissipation += a * self.dissipation_density(i, j);
+                s.dissipation += a * self.couette_dissipation_density(i, j);
                 let theta = self.th_node[k];
                 let wetted = if jfo { theta > 0.5 || dp > tol_p } else { self.wetted_mask[k] };
                 if wetted {
@@ -386,9 +410,82 @@ impl FilmSolver {
                 }
             }
         }
+        s.dissipation += self.pressure_flow_dissipation();
         (s.oil_volume, s.gap_volume) = self.film_volumes();
         s.friction_power = -s.friction_moving * pb.speed;
         s
+    }
+
+    /// The Couette part of [`Self::dissipation_density`] at node (i, j),
+    /// W/m^2: `mu U^2 f_b d_couette` (0 at an unwetted node of the legacy
+    /// models).
+    fn couette_dissipation_density(&self, i: usize, j: usize) -> f64 {
+        let k = self.grid.index(i, j);
+        if self.options.cavitation != Cavitation::Jfo && !self.wetted_mask[k] {
+            return 0.0;
+        }
+        let f = self.node_film[k];
+        self.mu[k] * self.speed * self.speed * self.shearing_fraction(k) * f.dissipation_couette
+    }
+
+    /// The pressure-driven dissipation of the last solve, W: the `d_cross`,
+    /// `d_x`, `d_y` terms of the velocity profile summed over the faces, each
+    /// face two half cells in series carrying the assembly's pressure flow
+    /// (module docs). A face counts where one of its nodes is wetted (every
+    /// face of a JFO film).
+    fn pressure_flow_dissipation(&self) -> f64 {
+        let g = &self.grid;
+        let (dx, dy) = (g.dx(), g.dy());
+        let jfo = self.options.cavitation == Cavitation::Jfo;
+        // One face between nodes `ka` and `kb`, `length` apart and `width`
+        // wide: its conductance per unit width `face_g` (the assembly's
+        // harmonic mean) and pressure flow per unit width `q`, and the cross
+        // term's speed `u` (0 on the y-faces, across the sliding).
+        let face = |ka: usize,
+                    kb: usize,
+                    conductance: fn(&crate::LocalFilm) -> f64,
+                    dissipation: fn(&crate::LocalFilm) -> f64,
+                    u: f64,
+                    length: f64,
+                    width: f64| {
+            if !jfo && !self.wetted_mask[ka] && !self.wetted_mask[kb] {
+                return 0.0;
+            }
+            let half = |k: usize| {
+                let f = &self.node_film[k];
+                (conductance(f) / (12.0 * self.mu[k]), dissipation(f) / self.mu[k], f.dissipation_cross)
+            };
+            let (a, b) = (half(ka), half(kb));
+            if !(a.0 > 0.0 && b.0 > 0.0) {
+                return 0.0;
+            }
+            let face_g = 2.0 * a.0 * b.0 / (a.0 + b.0);
+            let q = face_g * (self.p_node[ka] - self.p_node[kb]) / length;
+            let part = |(gn, dn, cn): (f64, f64, f64)| {
+                let grad = -q / gn;
+                grad * grad * dn + u * grad * cn
+            };
+            0.5 * length * width * (part(a) + part(b))
+        };
+        let mut sum = 0.0;
+        let rows_y = if g.periodic_y { g.ny - 1 } else { g.ny };
+        for j in 0..rows_y {
+            for i in 0..g.nx - 1 {
+                let (bi, bj) = g.canonical(i + 1, j);
+                sum +=
+                    face(g.index(i, j), g.index(bi, bj), |f| f.conductance_x, |f| f.dissipation_x, self.speed, dx, dy);
+            }
+        }
+        if g.ny > 1 {
+            let cols_x = if g.periodic_x { g.nx - 1 } else { g.nx };
+            for j in 0..g.ny - 1 {
+                for i in 0..cols_x {
+                    let (bi, bj) = g.canonical(i, j + 1);
+                    sum += face(g.index(i, j), g.index(bi, bj), |f| f.conductance_y, |f| f.dissipation_y, 0.0, dy, dx);
+                }
+            }
+        }
+        sum
     }
 
     /// The oil in the film and the volume its gap holds, m^3, of the last
