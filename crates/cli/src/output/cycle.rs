@@ -466,6 +466,7 @@ pub(crate) mod tests {
             bdf_limited: 30,
             bdf_newton_failures: 5,
             rhs_evaluations: 1100,
+            failed_evaluations: 7,
             jacobians: 30,
             coupling_iterations: 5,
             coupling_jacobians: 2,
@@ -648,6 +649,7 @@ pub(crate) mod tests {
         assert_eq!(json["bdf_limited_steps"], 30);
         assert_eq!(json["bdf_newton_failures"], 5);
         assert_eq!(json["rhs_evaluations"], 1100);
+        assert_eq!(json["failed_evaluations"], 7);
         assert_eq!(json["jacobians"], 30);
         assert_eq!(json["coupling_iterations"], 5);
         assert_eq!(json["coupling_jacobians"], 2);
