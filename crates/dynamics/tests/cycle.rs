@@ -423,3 +423,37 @@ fn an_observer_stops_the_run_at_a_row() {
     assert_eq!(observer.seen.len(), 10);
     assert_eq!(err.to_string(), "cancelled in cycle 1 at crank angle 9 deg");
 }
+
+/// An observer that asks to stop at its `stop_at`-th question, and counts
+/// the rows it saw.
+struct StopAtQuestion {
+    stop_at: usize,
+    asked: usize,
+    rows: usize,
+}
+
+impl pfric_dynamics::cycle::CycleObserver for StopAtQuestion {
+    fn progress(&mut self, _cycle: usize, _ca_deg: f64) {
+        self.rows += 1;
+    }
+    fn keep_going(&mut self) -> bool {
+        self.asked += 1;
+        self.asked < self.stop_at
+    }
+}
+
+/// The driver asks `keep_going` after each integrator step too, not only at
+/// the rows, so a Ctrl-C is seen within one step where the steps are short
+/// (a creeping degree can take minutes): the reference engine takes several
+/// steps per 1-deg row near the first dead centre, so it is asked more often
+/// than it writes rows, and a stop at the 40th question comes before the
+/// 40th row, at the last row written.
+#[test]
+fn an_observer_is_asked_after_each_step_too() {
+    let mut observer = StopAtQuestion { stop_at: 40, asked: 0, rows: 0 };
+    let err = run(&case(), &CycleOptions::default(), &mut observer).unwrap_err();
+    let pfric_dynamics::cycle::CycleError::Cancelled { cycle, ca_deg } = err else { panic!("{err:?}") };
+    assert_eq!(cycle, 1);
+    assert!(observer.rows < 40, "{} rows for 40 questions", observer.rows);
+    assert_eq!(ca_deg, (observer.rows - 1) as f64, "the last row written");
+}

@@ -180,9 +180,10 @@ pub trait CycleObserver {
     fn cycle_done(&mut self, cycle: usize, change: f64) {
         let _ = (cycle, change);
     }
-    /// Asked after each output row, after `progress`: false stops the run
-    /// there with [`CycleError::Cancelled`] (a caller that saw Ctrl-C; the
-    /// driver itself never looks at signals).
+    /// Asked after each output row, after `progress`, and after each
+    /// integrator step (a degree can take minutes where the steps are
+    /// short): false stops the run there with [`CycleError::Cancelled`] (a
+    /// caller that saw Ctrl-C; the driver itself never looks at signals).
     fn keep_going(&mut self) -> bool {
         true
     }
@@ -439,6 +440,9 @@ pub fn run(
                 });
             }
             steps_since_row += 1;
+            if !observer.keep_going() {
+                return Err(CycleError::Cancelled { cycle, ca_deg: k_out.saturating_sub(1) as f64 * step });
+            }
             let y_new: [f64; NSTATE] = bdf.y().try_into().expect("state dimension");
             let dh = ode.dh_over_h(&y_prev, &y_new);
             pending_dh = pending_dh.max(dh);
