@@ -12,10 +12,12 @@ fn case() -> std::path::PathBuf {
 /// through it: the limit above which `pfric cycle` warns (measured on the
 /// 12 x 6 grid: 4.8e-4 thrust, 1.4e-4 anti-thrust).
 const MASS_LIMIT: f64 = 1e-3;
-/// Largest energy miss of a side on the coarse 12 x 6 grid (measured: -1.8e-2
-/// thrust, 7.9e-4 anti-thrust; the thrust film's pressure peak near firing is
-/// a few cells wide there, and the miss falls with the grid).
-const ENERGY_LIMIT: f64 = 3e-2;
+/// Largest energy miss of a side on the coarse 12 x 6 grid: measured -2.9e-3
+/// thrust, 4.4e-3 anti-thrust since the dissipation's pressure part is
+/// summed over the scheme's faces (-1.8e-2 thrust with nodal differences of
+/// the pressure); what is left is the liner traction's grid error, falling
+/// with the grid. About twice the larger.
+const ENERGY_LIMIT: f64 = 1e-2;
 
 fn pfric() -> Command {
     Command::new(env!("CARGO_BIN_EXE_pfric"))
@@ -134,7 +136,8 @@ fn shipped_case_runs_and_writes_its_outputs() {
     // its oil; what is left is the step's second-order miss, which the
     // integrator holds near 1e-3 of the oil through the film per step), and
     // the liner's friction work plus the squeeze work equals the viscous
-    // dissipation by quadrature of the velocity profile to the coarse 12 x 6
+    // dissipation (the velocity profile's Couette part at the nodes, its
+    // pressure-driven part over the scheme's faces) to the coarse 12 x 6
     // grid's discretisation error (measured -2.9e-3 and 4.4e-3; -4.5e-5 and
     // 1.6e-3 on the shipped 20 x 10 grid).
     for side in ["thrust", "antithrust"] {

@@ -429,10 +429,17 @@ pub(crate) const RECENT_HANDOVER: usize = 32;
 /// [`RECENT_HANDOVER`] converged evaluations of a handover the nested
 /// coupling gets [`SHORT_NESTED_BUDGET`] iterations; a handover restarts
 /// that count. Where the combined system fails too the side returns to the
-/// full budget, so the integrator's retry at a shorter step takes the path
-/// it took before. Both systems meet the same tolerance, so the budget moves
-/// results by no more than that tolerance, and a run that never hands over
-/// never leaves the full budget.
+/// full budget (as after any failed evaluation), so the integrator's retry
+/// at a shorter step takes the path it took before. A run that never hands
+/// over never leaves the full budget (the shipped case's cycle.csv is the
+/// same to the byte). Where it hands over, both systems meet the same
+/// tolerance but may settle in another discrete state of the film's rupture:
+/// on the robustness grid (stop 25, 20 x 10) the friction work of the eight
+/// runs that handed over moved by 3e-5 to 6.8e-4 of itself, inside the 2e-3
+/// the integrator's tolerance is held to. The film solves fell about three
+/// times for design 24 (to 29.5 deg: 30 400 -> 10 300) and for the others
+/// moved by -2 % to +33 % (design 3, which handed over 58 times instead of
+/// 18 and took 33 % more steps).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub(crate) struct NestedBudget {
     /// Converged evaluations left with the short budget.
@@ -588,6 +595,24 @@ impl SideState {
     /// a coupling that does not converge is [`DynamicsError::Coupling`]
     /// with the advice for its kind.
     pub(crate) fn solve_coupled(
+        &mut self,
+        case: &EngineCase,
+        asperities: Option<&GreenwoodTripp>,
+        at: &CouplingPoint,
+        counters: &mut CycleCounters,
+        ev: &mut SideEval,
+    ) -> Result<(), DynamicsError> {
+        let result = self.solve_coupled_once(case, asperities, at, counters, ev);
+        if result.is_err() {
+            // Whatever failed (the film, the contact, the coupling), the
+            // integrator's retry at a shorter step takes the full budget.
+            self.nested_budget.failed();
+        }
+        result
+    }
+
+    /// [`Self::solve_coupled`] without the nested budget's reset on an error.
+    fn solve_coupled_once(
         &mut self,
         case: &EngineCase,
         asperities: Option<&GreenwoodTripp>,

@@ -138,8 +138,9 @@ const FIXED_POINT: Coupling = Coupling::FixedPoint { relaxation: 0.5, tolerance:
 /// A coupling that fails at the integrator's iterates (here a fixed-point
 /// iteration allowed only 3 sweeps, far too few to meet 1e-8 m) makes every
 /// failed step retry shorter; once a cycle has more failed evaluations than
-/// its budget the run stops as `Unconverging` at the accepted point before
-/// the failures, with the count, the last failure's crank angle and message, the rows so far, the failures among
+/// its budget the run stops as `Unconverging` (checked after each accepted
+/// step, so it names the step's end; the last failure was at a trial step
+/// from there), with the count, the last failure's crank angle and message, the rows so far, the failures among
 /// the counters, and the retry on a finer grid offered (a coupling failure).
 #[test]
 fn a_run_whose_evaluations_keep_failing_stops_on_its_budget() {
@@ -169,9 +170,11 @@ fn a_run_whose_evaluations_keep_failing_stops_on_its_budget() {
 /// motion: the skirt bounces on its asperities, and the run stops as
 /// `Rattling` once the impacts of one cycle exceed the limit, in cycle 1,
 /// with the rows computed so far and the count per side. The impacts are
-/// counted at the integrator's steps, so each side has at least as many as
-/// the touch-downs its 1-deg rows show. The damped reference engine runs
-/// under the same limit (with no impact at all).
+/// counted at the integrator's accepted steps and the rows are interpolated
+/// between them; where the steps are much shorter than the 1-deg rows, as in
+/// this rattle (measured), each side has at least as many impacts as the
+/// touch-downs its rows show. The damped reference engine runs under the
+/// same limit (with no impact at all).
 #[test]
 fn a_dry_liner_stops_on_its_impacts_and_a_damped_piston_runs() {
     let touchdowns = |rows: &[pfric_dynamics::cycle::CycleRow], side: usize| {
@@ -366,7 +369,8 @@ fn elastic_squeeze_changes_the_cycle_and_keeps_the_balances() {
     assert!(worst(&without) > 2.0 * worst(&with), "{:?} vs {:?}", without.summary.balances, with.summary.balances);
     for r in [&with, &without] {
         for b in &r.summary.balances {
-            assert!(b.energy_balance.abs() < 3e-2, "{b:?}");
+            // About twice the 4.0e-3 measured.
+            assert!(b.energy_balance.abs() < 1e-2, "{b:?}");
         }
     }
 }

@@ -53,7 +53,8 @@ pub struct FilmReport {
     pub friction_power_w: f64,
     /// Power the squeeze puts into the film, W.
     pub squeeze_power_w: f64,
-    /// Viscous dissipation by quadrature of the velocity profile, W.
+    /// Viscous dissipation of the velocity profile (its Couette part at the
+    /// nodes, its pressure-driven part over the scheme's faces), W.
     pub dissipation_w: f64,
     /// `(friction_power_w + squeeze_power_w - dissipation_w) / dissipation_w`.
     pub energy_balance: f64,

@@ -178,8 +178,8 @@ fn json_number(v: f64) -> Value {
 /// (`thrust_`, `antithrust_`) the film's balances over the last cycle:
 /// `oil_in_mm3`, `oil_out_mm3`, `oil_stored_mm3`, `mass_balance`
 /// (`(in - out - stored) / max(in, out)`), `film_friction_work_j` (the liner's
-/// traction), `squeeze_work_j`, `dissipation_j` (by quadrature of the velocity
-/// profile) and `energy_balance` (`(friction + squeeze - dissipation) /
+/// traction), `squeeze_work_j`, `dissipation_j` (of the velocity profile: its
+/// Couette part at the nodes, its pressure-driven part over the faces) and `energy_balance` (`(friction + squeeze - dissipation) /
 /// dissipation`), and `impacts` (the skirt's impacts on the liner over the
 /// last cycle: steps at which the side comes within the asperities' reach
 /// after one with no contact).

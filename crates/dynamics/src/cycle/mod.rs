@@ -158,10 +158,10 @@ impl CycleOptions {
             ));
         }
         if self.max_steps_per_degree == 0 {
-            return Err(DynamicsError::invalid("solver.max_steps_per_degree", "0; must be at least 1"));
+            return Err(DynamicsError::invalid("max_steps_per_degree", "0; must be at least 1"));
         }
         if self.max_failed_evaluations_per_cycle == 0 {
-            return Err(DynamicsError::invalid("solver.max_failed_evaluations_per_cycle", "0; must be at least 1"));
+            return Err(DynamicsError::invalid("max_failed_evaluations_per_cycle", "0; must be at least 1"));
         }
         if self.max_impacts_per_cycle == 0 {
             return Err(DynamicsError::invalid("solver.max_impacts_per_cycle", "0; must be at least 1"));
@@ -427,14 +427,15 @@ pub fn run(
                 .map_err(|e| fail(cycle, bdf.t(), e, &mut rows, counters_so_far(&ode, bdf.stats(), done)))?;
             let failures = ode.counters.failed_evaluations - failed_before;
             if failures > options.max_failed_evaluations_per_cycle {
-                let (t_last, last_failure) = ode.last_failure.take().unwrap_or_default();
+                let last = ode.last_failure.take().unwrap_or_default();
                 return Err(CycleError::Unconverging {
                     cycle,
                     ca_deg: (omega * bdf.t()).to_degrees().rem_euclid(720.0),
                     failures,
                     limit: options.max_failed_evaluations_per_cycle,
-                    last_ca_deg: (omega * t_last).to_degrees().rem_euclid(720.0),
-                    last_failure,
+                    last_ca_deg: (omega * last.t).to_degrees().rem_euclid(720.0),
+                    last_failure: last.text,
+                    coupling: last.coupling,
                     partial_rows: rows,
                     counters: counters_so_far(&ode, bdf.stats(), done),
                 });

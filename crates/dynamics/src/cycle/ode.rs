@@ -29,6 +29,32 @@ pub(crate) struct Accepted {
     pub(crate) residual: f64,
 }
 
+/// A failed right-hand side, kept for the message of a run that stops on
+/// its budget of failures ([`super::CycleError::Unconverging`]).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct LastFailure {
+    /// Time, s.
+    pub(crate) t: f64,
+    /// The error with its chain of causes (the film solver's own reason
+    /// is a source of `DynamicsError::Film`).
+    pub(crate) text: String,
+    /// Whether it was the deformation coupling that did not converge.
+    pub(crate) coupling: bool,
+}
+
+impl LastFailure {
+    fn of(t: f64, e: &DynamicsError) -> Self {
+        let mut text = e.to_string();
+        let mut cause = std::error::Error::source(e);
+        while let Some(c) = cause {
+            text.push_str(": ");
+            text.push_str(&c.to_string());
+            cause = c.source();
+        }
+        Self { t, text, coupling: matches!(e, DynamicsError::Coupling { .. }) }
+    }
+}
+
 /// The ODE of the piston with its two films.
 pub(crate) struct SkirtOde<'a> {
     pub(crate) case: &'a EngineCase,
@@ -38,8 +64,8 @@ pub(crate) struct SkirtOde<'a> {
     pub(crate) counters: CycleCounters,
     pub(crate) last: [SideEval; 2],
     pub(crate) last_residual: f64,
-    /// The time and message of the last right-hand side that failed.
-    pub(crate) last_failure: Option<(f64, String)>,
+    /// The last right-hand side that failed.
+    pub(crate) last_failure: Option<LastFailure>,
     pub(crate) temps: Vec<f64>,
     /// Largest `dh/h` per integrator step (Eq. 5.31).
     pub(crate) max_dh_over_h: f64,
@@ -440,7 +466,7 @@ impl OdeSystem for SkirtOde<'_> {
         let result = self.evaluate(t, y, dydt);
         if let Err(e) = &result {
             self.counters.failed_evaluations += 1;
-            self.last_failure = Some((t, e.to_string()));
+            self.last_failure = Some(LastFailure::of(t, e));
         }
         result
     }

@@ -226,8 +226,9 @@ pub struct CycleResult {
 ///   inlet's supply included) less what went out, against the change of the
 ///   oil the film holds, counted node by node.
 /// * Energy: the friction power of the liner's traction plus the power of
-///   the squeeze (rigid and elastic), against the viscous dissipation by
-///   quadrature of the velocity profile.
+///   the squeeze (rigid and elastic), against the viscous dissipation of
+///   the velocity profile (its Couette part at the nodes, its
+///   pressure-driven part over the film scheme's faces).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FilmBalance {
     /// Oil in through the edges over the cycle, m^3.
@@ -344,9 +345,10 @@ pub enum CycleError {
     /// creeps for minutes before it meets the step budget.
     #[error(
         "cycle {cycle}, crank angle {ca_deg:.2} deg: {failures} evaluations of the film and the deformation failed \
-         to converge in this cycle (each retried with a shorter step; at most {limit} allowed); the last, at \
-         {last_ca_deg:.2} deg: {last_failure}. The coupling cannot solve the film here (a film starved in contact, \
-         most likely): try more oil (oil.film_um) or a finer film grid (film.axial_nodes, film.circumferential_nodes)"
+         to converge in this cycle (each retried with a shorter step; at most {limit} allowed); the last, at a trial \
+         step to {last_ca_deg:.2} deg: {last_failure}. The film cannot be solved here at this grid and step (a film \
+         starved in contact, most likely): try more oil (oil.film_um) or a finer film grid (film.axial_nodes, \
+         film.circumferential_nodes)"
     )]
     Unconverging {
         /// Cycle, 1-based.
@@ -359,8 +361,11 @@ pub enum CycleError {
         limit: usize,
         /// Crank angle of the last failure, degrees.
         last_ca_deg: f64,
-        /// The last failure's message.
+        /// The last failure's message, with its chain of causes.
         last_failure: String,
+        /// Whether the last failure was the deformation coupling's (which a
+        /// finer film grid mends, [`Self::is_coupling_failure`]).
+        coupling: bool,
         /// The output rows of the failing cycle up to the stop.
         partial_rows: Vec<CycleRow>,
         /// The run's work counters up to the stop.
@@ -405,7 +410,7 @@ impl CycleError {
         matches!(
             self,
             CycleError::Integrator { source: BdfError::Rhs { source: DynamicsError::Coupling { .. }, .. }, .. }
-                | CycleError::Unconverging { .. }
+                | CycleError::Unconverging { coupling: true, .. }
         )
     }
 
