@@ -315,10 +315,12 @@ pub enum CycleError {
     /// would then hinge on the integrator's tolerance, not on the design.
     #[error(
         "cycle {cycle}, crank angle {ca_deg:.1} deg: the skirt struck the liner {} times in this cycle (thrust {}, \
-         anti-thrust {}; solver.max_impacts_per_cycle = {limit}): nothing damps the piston's lateral motion, so it \
-         rattles on its asperity contact without end and its friction would depend on the integrator's tolerance, not \
-         on the design (the model has no structural damping; only the oil film damps the piston); give the liner an \
-         oil film (oil.film_um), or raise solver.max_impacts_per_cycle to follow the rattle anyway",
+         anti-thrust {}; solver.max_impacts_per_cycle = {limit}): too little damps the piston's lateral motion (no \
+         oil film on the liner, or one too thin to squeeze), so it rattles on its asperity contact, and a rattle's \
+         friction depends on the integrator's tolerance, not on the design (the model has no structural damping; \
+         only the oil film damps the piston); give the liner more oil (oil.film_um), or raise \
+         solver.max_impacts_per_cycle to follow the rattle anyway (a loose skirt on a thin oil film can strike \
+         this often in its first cycle: raise the limit to see whether it settles)",
         impacts[0] + impacts[1],
         impacts[0],
         impacts[1]
