@@ -230,9 +230,13 @@ pub const MAX_STEPS_PER_DEGREE: usize = 2000;
 /// stop on the step budget, [`MAX_STEPS_PER_DEGREE`], then took 23
 /// minutes). Such a rattle's friction is the integrator's, not the design's:
 /// over the first cycle on 10 x 5, 386 J at `rtol` 1e-4 and 261 J at 1e-5.
-/// 48 is three times the most any damped run here needs, and stops a dry
-/// liner within its first cycle. A count, not a time, so the outcome never
-/// depends on the machine's load.
+/// 48 is three times the most the settled runs measured here need, and
+/// stops a dry liner within its first cycle. It also stops robustness
+/// design 36 (140 um clearance on an 8.8 um oil film: 49 impacts by 652 deg
+/// of its first cycle), which ran at stop 23: whether such a skirt settles
+/// below the limit after its first cycle is not measured, so the rule is
+/// not final (docs/performance.md, stop 25). A count, not a time, so the
+/// outcome never depends on the machine's load.
 pub const MAX_IMPACTS_PER_CYCLE: usize = 48;
 
 /// Failed right-hand sides allowed in one cycle before the run stops as
