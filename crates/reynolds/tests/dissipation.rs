@@ -16,7 +16,7 @@
 //! dissipation = int h^3 / (12 mu) (dp/dx)^2 dx = -int p dh/dt dx  (by parts, ambient ends),
 //! ```
 //!
-//! by composite Simpson on 20 000 panels (the integrand is smooth; 1e-12).
+//! by adaptive Simpson quadrature (`pfric_references`, to 1e-12 of it).
 
 use pfric_reynolds::{Cavitation, FilmProblem, FilmSolver, Grid, NodeField, Smooth, SolverOptions, Start, Storage};
 
@@ -35,29 +35,15 @@ fn rate(x: f64) -> f64 {
     -V * (std::f64::consts::PI * x / L).sin()
 }
 
-/// The closed-form dissipation per unit width, W/m.
+/// The closed-form dissipation per unit width, W/m (about 763 W/m; the
+/// quadrature's absolute tolerance 1e-9 W/m is 1e-12 of it).
 fn reference() -> f64 {
-    let n = 20_000;
-    let d = L / n as f64;
     let phi = |x: f64| {
         let h = gap(x);
         let g = 12.0 * MU * V * L * (std::f64::consts::PI * x / L).cos() / (std::f64::consts::PI * h * h * h);
         h * h * h * g * g / (12.0 * MU)
     };
-    (0..=n)
-        .map(|i| {
-            let w = if i == 0 || i == n {
-                1.0
-            } else if i % 2 == 1 {
-                4.0
-            } else {
-                2.0
-            };
-            w * phi(i as f64 * d)
-        })
-        .sum::<f64>()
-        * d
-        / 3.0
+    pfric_references::numerics::adaptive_simpson(phi, 0.0, L, 1e-9)
 }
 
 /// One transient step on `nx` nodes: (summary, the nodal quadrature of
