@@ -15,7 +15,7 @@ use pfric_reynolds::{
 use crate::compliance::ComplianceMatrix;
 use crate::cycle::contact::{contact_pressure, ContactJacobian, ContactLaw};
 use crate::cycle::ode::BOUNDARY_PRESSURE;
-use crate::cycle::side::{SideEval, SideState};
+use crate::cycle::side::{extrapolated_deformation, SideEval, SideState};
 use crate::cycle::{Coupling, CycleCounters, EngineCase, NewtonSystem};
 use crate::skirt::SideMesh;
 use crate::DynamicsError;
@@ -651,14 +651,21 @@ impl SideState {
         }
         // The coupling starts from the last deformation at this time (the
         // integrator's Newton iterates and Jacobian columns share a
-        // time), else from where the step starts, moved on at the last
-        // step's elastic rate: with the elastic squeeze the deformation
-        // moves at a finite, continuous rate.
+        // time), else from where the step starts, moved on along the
+        // quadratic through the last three accepted deformations: with
+        // the elastic squeeze the deformation moves at a finite,
+        // continuous rate (without it, from where the step starts).
         if coupled && step.is_some() && (row_as_step || (t - self.elastic_time).abs() > at.same_point) {
-            let dt = step.unwrap_or(0.0);
-            let rate = if elastic_squeeze { dt } else { 0.0 };
+            let s = if elastic_squeeze { step.unwrap_or(0.0) } else { 0.0 };
+            let other = if row { -self.last_step } else { self.last_step };
             for k in 0..self.gap.len() {
-                self.elastic[k] = from.elastic[k] + rate * self.elastic_rate[k];
+                self.elastic[k] = extrapolated_deformation(
+                    from.elastic[k],
+                    self.elastic_rate[k],
+                    self.elastic_curvature[k],
+                    s,
+                    other,
+                );
             }
         }
         self.elastic_time = t;

@@ -7,7 +7,7 @@ use pfric_reynolds::waviness::WaveProfile;
 use pfric_reynolds::{FilmSolver, FilmSummary, SolverOptions};
 
 use super::contact::ContactJacobian;
-use super::side::{film_model, BalanceSums, FilmStart, SideEval, SideState};
+use super::side::{advance_divided_differences, film_model, BalanceSums, FilmStart, SideEval, SideState};
 use super::{Coupling, CycleCounters, Engine, EngineCase, FilmStorage, MachiningWaviness, SideRow, Thermal, Viscosity};
 use crate::bdf::OdeSystem;
 use crate::compliance::ComplianceMatrix;
@@ -173,6 +173,8 @@ impl<'a> SkirtOde<'a> {
                 accepted: FilmStart::new(n),
                 before: FilmStart::new(n),
                 elastic_rate: vec![0.0; n],
+                elastic_curvature: vec![0.0; n],
+                last_step: 0.0,
                 row_rate: vec![0.0; n],
                 elastic_time: f64::NAN,
                 reference_gap: vec![0.0; n],
@@ -221,9 +223,20 @@ impl<'a> SkirtOde<'a> {
             match dt {
                 Some(dt) => {
                     side.balance.add(&side.film, dt);
+                    // The divided differences of the deformation over the
+                    // last three accepted points (the step before this
+                    // one spans `side.last_step`).
                     for k in 0..side.elastic.len() {
-                        side.elastic_rate[k] = (side.accepted.elastic[k] - side.before.elastic[k]) / dt;
+                        advance_divided_differences(
+                            &mut side.elastic_rate[k],
+                            &mut side.elastic_curvature[k],
+                            side.accepted.elastic[k],
+                            side.before.elastic[k],
+                            dt,
+                            side.last_step,
+                        );
                     }
+                    side.last_step = dt;
                 }
                 None => {
                     // The film starts holding what the supply brings, never

@@ -59,6 +59,13 @@ pub(crate) struct SideState {
     pub(crate) before: FilmStart,
     /// The elastic deformation's rate over the last accepted step, m/s.
     pub(crate) elastic_rate: Vec<f64>,
+    /// The second divided difference of the deformation over the last
+    /// three accepted points, m/s^2 (0 until there are three): with
+    /// `elastic_rate` the quadratic through them, which
+    /// [`extrapolated_deformation`] evaluates.
+    pub(crate) elastic_curvature: Vec<f64>,
+    /// Length of the last accepted step, s (0 before the first).
+    pub(crate) last_step: f64,
     /// An output row's gap rate: the rigid motion's and the last step's
     /// elastic rate, m/s.
     pub(crate) row_rate: Vec<f64>,
@@ -137,6 +144,41 @@ impl BalanceSums {
     }
 }
 
+/// The deformation of a node at `s` seconds after an accepted point, on
+/// the quadratic through the last three accepted deformations (Newton's
+/// form): `from + s rate + curvature s (s + other)`, with `from` the
+/// deformation at that point, `rate` and `curvature` the first and second
+/// divided differences, and `other` the time from the point to the other
+/// end of the last step (`+dt_last` from the last accepted point,
+/// `-dt_last` from the one before it, where an output row inside the last
+/// step starts).
+///
+/// Why: the Newton coupling's residual at its start is the extrapolation's
+/// error; a quadratic start instead of the linear one halved the
+/// coupling's Jacobians and cut its film solves by a fifth on robustness
+/// design 28 (docs/performance.md, stop 26).
+#[inline]
+pub(crate) fn extrapolated_deformation(from: f64, rate: f64, curvature: f64, s: f64, other: f64) -> f64 {
+    from + s * rate + curvature * s * (s + other)
+}
+
+/// Moves a node's divided differences on by an accepted step of `dt` from
+/// deformation `old` to `new`, the step before it `last_step` long (0: none
+/// yet, so the curvature stays 0 and the extrapolation linear).
+#[inline]
+pub(crate) fn advance_divided_differences(
+    rate: &mut f64,
+    curvature: &mut f64,
+    new: f64,
+    old: f64,
+    dt: f64,
+    last_step: f64,
+) {
+    let next = (new - old) / dt;
+    *curvature = if last_step > 0.0 { (next - *rate) / (dt + last_step) } else { 0.0 };
+    *rate = next;
+}
+
 /// Figures of one evaluation of one side.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct SideEval {
@@ -212,6 +254,38 @@ impl SideState {
             film_fraction: self.solver.film_fraction().to_vec(),
             contact_pressure: self.contact.clone(),
             shear_stress: (0..g.nx * g.ny).map(|k| -self.solver.shear_stress(k % g.nx, k / g.nx).0).collect(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deformation quadratic in time is extrapolated exactly, after
+    /// accepted steps of unequal length, both from the last accepted point
+    /// and, for an output row inside the last step, from the one before it;
+    /// after one step alone the extrapolation is linear. Tolerance: a few
+    /// hundred round-offs of values of order one.
+    #[test]
+    fn a_quadratic_deformation_is_extrapolated_exactly() {
+        let e = |t: f64| 2.0 + 3.0 * t - 5.0 * t * t;
+        let (t0, t1, t2) = (0.0, 0.3, 0.7);
+        let (mut rate, mut curvature, mut last) = (0.0, 0.0, 0.0);
+        advance_divided_differences(&mut rate, &mut curvature, e(t1), e(t0), t1 - t0, last);
+        last = t1 - t0;
+        assert_eq!(curvature, 0.0);
+        let linear = extrapolated_deformation(e(t1), rate, curvature, 0.2, last);
+        assert!((linear - (e(t1) + 0.2 * (e(t1) - e(t0)) / (t1 - t0))).abs() < 1e-13);
+        advance_divided_differences(&mut rate, &mut curvature, e(t2), e(t1), t2 - t1, last);
+        last = t2 - t1;
+        for s in [0.05, 0.4, 1.3] {
+            let ahead = extrapolated_deformation(e(t2), rate, curvature, s, last);
+            assert!((ahead - e(t2 + s)).abs() < 1e-12 * e(t2 + s).abs().max(1.0), "{s}: {ahead} vs {}", e(t2 + s));
+        }
+        for s in [0.1, 0.25] {
+            let row = extrapolated_deformation(e(t1), rate, curvature, s, -last);
+            assert!((row - e(t1 + s)).abs() < 1e-12, "{s}: {row} vs {}", e(t1 + s));
         }
     }
 }
