@@ -557,6 +557,9 @@ pub(crate) struct CouplingPoint {
     /// coupling failed, where the rate held fixed leaves the deformation
     /// free to fold.
     pub(crate) row_as_step: bool,
+    /// Length of the last accepted step, s (0 before there is one): where
+    /// the quadratic start's last step ends.
+    pub(crate) last_step: f64,
 }
 
 /// A side's film problem at the total gap `gap`: everything else is fixed
@@ -620,7 +623,7 @@ impl SideState {
         counters: &mut CycleCounters,
         ev: &mut SideEval,
     ) -> Result<(), DynamicsError> {
-        let CouplingPoint { t, ca_deg, speed, step, row, row_as_step, .. } = *at;
+        let CouplingPoint { t, ca_deg, speed, step, row, row_as_step, last_step, .. } = *at;
         let mesh = &self.mesh;
         let iterations = match (&self.compliance, case.coupling) {
             (Some(_), Coupling::FixedPoint { max_iterations, .. }) => max_iterations,
@@ -657,7 +660,7 @@ impl SideState {
         // continuous rate (without it, from where the step starts).
         if coupled && step.is_some() && (row_as_step || (t - self.elastic_time).abs() > at.same_point) {
             let s = if elastic_squeeze { step.unwrap_or(0.0) } else { 0.0 };
-            let other = if row { -self.last_step } else { self.last_step };
+            let other = if row { -last_step } else { last_step };
             for k in 0..self.gap.len() {
                 self.elastic[k] = extrapolated_deformation(
                     from.elastic[k],

@@ -174,7 +174,6 @@ impl<'a> SkirtOde<'a> {
                 before: FilmStart::new(n),
                 elastic_rate: vec![0.0; n],
                 elastic_curvature: vec![0.0; n],
-                last_step: 0.0,
                 row_rate: vec![0.0; n],
                 elastic_time: f64::NAN,
                 reference_gap: vec![0.0; n],
@@ -216,6 +215,7 @@ impl<'a> SkirtOde<'a> {
             return Ok(());
         }
         self.evaluate(t, y, &mut dydt)?;
+        let previous_step = self.last_step();
         for side in &mut self.sides {
             std::mem::swap(&mut side.before, &mut side.accepted);
             side.solver.oil_state(&mut side.accepted.fraction, &mut side.accepted.volume);
@@ -224,8 +224,7 @@ impl<'a> SkirtOde<'a> {
                 Some(dt) => {
                     side.balance.add(&side.film, dt);
                     // The divided differences of the deformation over the
-                    // last three accepted points (the step before this
-                    // one spans `side.last_step`).
+                    // last three accepted points.
                     for k in 0..side.elastic.len() {
                         advance_divided_differences(
                             &mut side.elastic_rate[k],
@@ -233,10 +232,9 @@ impl<'a> SkirtOde<'a> {
                             side.accepted.elastic[k],
                             side.before.elastic[k],
                             dt,
-                            side.last_step,
+                            previous_step,
                         );
                     }
-                    side.last_step = dt;
                 }
                 None => {
                     // The film starts holding what the supply brings, never
@@ -310,6 +308,7 @@ impl<'a> SkirtOde<'a> {
         // Viscosity at the skirt mid-point (and per node).
         let (mu_mid, per_node) = mid_point_viscosity(&case.viscosity, kin.position_m)?;
         let mut evals = [SideEval::default(); 2];
+        let last_step = self.last_step();
         for (si, side) in self.sides.iter_mut().enumerate() {
             let mesh = &side.mesh;
             let extra = match &case.thermal {
@@ -352,6 +351,7 @@ impl<'a> SkirtOde<'a> {
                 row,
                 same_point: SAME_POINT * self.t_cycle,
                 row_as_step: false,
+                last_step,
             };
             match side.solve_coupled(case, asperities, &point, &mut self.counters, &mut evals[si]) {
                 Err(DynamicsError::Coupling { .. }) if row && case.elastic_squeeze && step.is_some() => {
@@ -432,6 +432,15 @@ impl SkirtOde<'_> {
             }
         }
         worst
+    }
+
+    /// Length of the last accepted step, s (0 before the second accepted
+    /// point).
+    pub(crate) fn last_step(&self) -> f64 {
+        match (self.accepted, self.before) {
+            (Some(a), Some(b)) => a.t - b,
+            _ => 0.0,
+        }
     }
 
     /// Largest relative change of the film thickness over a step from

@@ -64,8 +64,6 @@ pub(crate) struct SideState {
     /// `elastic_rate` the quadratic through them, which
     /// [`extrapolated_deformation`] evaluates.
     pub(crate) elastic_curvature: Vec<f64>,
-    /// Length of the last accepted step, s (0 before the first).
-    pub(crate) last_step: f64,
     /// An output row's gap rate: the rigid motion's and the last step's
     /// elastic rate, m/s.
     pub(crate) row_rate: Vec<f64>,
