@@ -71,7 +71,9 @@ fn json_output_has_the_documented_keys() {
         assert!(v[key].is_number(), "missing {key} in {out}");
     }
     assert!(v["load_n"].as_f64().unwrap() > 0.0);
-    assert_eq!(v["min_gap_m"].as_f64().unwrap(), 10e-6);
+    // The outlet's 10 um converted to metres (10 * 1e-6, a unit in the last
+    // place below 1e-5), read back exactly (serde_json's float_roundtrip).
+    assert_eq!(v["min_gap_m"].as_f64().unwrap(), 10.0 * 1e-6);
 }
 
 #[test]
