@@ -172,7 +172,7 @@ fn json_number(v: f64) -> Value {
 /// `bdf_steps`, `bdf_rejected_steps`, `bdf_limited_steps`, `bdf_newton_failures`, `rhs_evaluations`,
 /// `failed_evaluations`, `jacobians`,
 /// `coupling_iterations`, `coupling_jacobians`, `coupling_stalls`,
-/// `coupling_levenberg`, `coupling_combined`, `combined_iterations`, `rows_as_steps` (totals over the run), and
+/// `coupling_levenberg`, `coupling_combined`, `combined_iterations`, `rows_as_steps`, `accepted_as_evaluated` (totals over the run), and
 /// `reynolds_solves_per_cycle`, `factorizations_per_cycle`,
 /// `bdf_steps_per_cycle` (totals over the cycles run), and per side
 /// (`thrust_`, `antithrust_`) the film's balances over the last cycle:
@@ -340,7 +340,7 @@ pub fn write_snapshots(dir: &Path, result: &CycleResult) -> Result<Vec<PathBuf>>
 
 /// The work counters of summary.json by key, totals over the run: a
 /// finished run's and, up to its failure, a failed run's.
-pub fn counter_fields(c: &CycleCounters) -> [(&'static str, usize); 19] {
+pub fn counter_fields(c: &CycleCounters) -> [(&'static str, usize); 20] {
     [
         ("reynolds_solves", c.reynolds_solves),
         ("factorizations", c.factorizations),
@@ -361,6 +361,7 @@ pub fn counter_fields(c: &CycleCounters) -> [(&'static str, usize); 19] {
         ("coupling_combined", c.coupling_combined),
         ("combined_iterations", c.combined_iterations),
         ("rows_as_steps", c.rows_as_steps),
+        ("accepted_as_evaluated", c.accepted_as_evaluated),
     ]
 }
 
@@ -475,6 +476,7 @@ pub(crate) mod tests {
             coupling_combined: 4,
             combined_iterations: 9,
             rows_as_steps: 6,
+            accepted_as_evaluated: 8,
         };
         CycleResult {
             rows,
@@ -599,6 +601,7 @@ pub(crate) mod tests {
             "coupling_combined",
             "combined_iterations",
             "rows_as_steps",
+            "accepted_as_evaluated",
             "cycle_changes_um",
             "thrust_oil_out_mm3",
             "thrust_film_friction_work_j",
@@ -658,6 +661,7 @@ pub(crate) mod tests {
         assert_eq!(json["coupling_combined"], 4);
         assert_eq!(json["combined_iterations"], 9);
         assert_eq!(json["rows_as_steps"], 6);
+        assert_eq!(json["accepted_as_evaluated"], 8);
         assert_eq!(json["output_rows"], 73);
         assert_eq!(json["snapshots"], 2);
         let changes = json["cycle_changes_um"].as_array().unwrap();

@@ -265,7 +265,7 @@ pub fn run(
     let case = engine.case();
     options.validate()?;
     let step = options.output_step_deg;
-    let mut ode = SkirtOde::new(engine, options.max_dh_over_h)?;
+    let mut ode = SkirtOde::new(engine, options.max_dh_over_h, options.atol_eccentricity)?;
     let omega = case.omega;
     let t_cycle = 4.0 * std::f64::consts::PI / omega;
     let bdf_options = integrator_options(options, omega);

@@ -193,6 +193,10 @@ pub struct CycleCounters {
     /// Output rows whose coupling failed at the accepted step's elastic
     /// rate and were solved as a step of their own from that step's start.
     pub rows_as_steps: usize,
+    /// Accepted integrator points whose film is the corrector's last
+    /// evaluation (within the gap's resolution) rather than one of their
+    /// own.
+    pub accepted_as_evaluated: usize,
 }
 
 impl CycleCounters {

@@ -84,11 +84,17 @@ pub(crate) struct FilmStart {
     pub(crate) fraction: Vec<f64>,
     pub(crate) volume: Vec<f64>,
     pub(crate) elastic: Vec<f64>,
+    /// Per node, what the accepted state's gap holds beyond `volume`, m
+    /// (the mean gap's change times its slope): nonzero where the film is
+    /// the corrector's last evaluation, a move short of the accepted point
+    /// (`SkirtOde::accept`), so that the next step's oil count measures
+    /// its own storage, not that move.
+    pub(crate) shift: Vec<f64>,
 }
 
 impl FilmStart {
     pub(crate) fn new(n: usize) -> Self {
-        Self { fraction: vec![1.0; n], volume: vec![0.0; n], elastic: vec![0.0; n] }
+        Self { fraction: vec![1.0; n], volume: vec![0.0; n], elastic: vec![0.0; n], shift: vec![0.0; n] }
     }
 }
 
