@@ -215,12 +215,31 @@ impl NewtonJacobian {
         use faer::{Accum, Mat, MatRef, Par};
         let n = compliance.len();
         let s = MatRef::from_column_major_slice(sensitivity, n, n);
-        let m = |r: usize, c: usize| s[(r, c)] + contact.entry(r, c);
         let (j, stiffness) = match stiffness {
             Some(st) => {
+                // J = K - (S + D) over the free nodes and M_FX = S + D, with
+                // D the contact's stencil: S first, then the few entries D
+                // touches, each as (S + D) (the same arithmetic as entry by
+                // entry, without a stencil lookup for every entry).
                 let (free, held) = (&st.free, &st.held);
-                let j = Mat::<f64>::from_fn(free.len(), free.len(), |r, c| st.k[(r, c)] - m(free[r], free[c]));
-                let m_fx = Mat::<f64>::from_fn(free.len(), held.len(), |r, c| m(free[r], held[c]));
+                let mut j = Mat::<f64>::from_fn(free.len(), free.len(), |r, c| st.k[(r, c)] - s[(free[r], free[c])]);
+                let mut m_fx = Mat::<f64>::from_fn(free.len(), held.len(), |r, c| s[(free[r], held[c])]);
+                // Each node's place among the free nodes or the held ones.
+                let mut place = vec![(false, 0usize); n];
+                for (p, &f) in free.iter().enumerate() {
+                    place[f] = (true, p);
+                }
+                for (p, &h) in held.iter().enumerate() {
+                    place[h] = (false, p);
+                }
+                for (r, c, d) in contact.entries() {
+                    let ((r_free, pr), (c_free, pc)) = (place[r], place[c]);
+                    match (r_free, c_free) {
+                        (true, true) => j[(pr, pc)] = st.k[(pr, pc)] - (s[(r, c)] + d),
+                        (true, false) => m_fx[(pr, pc)] = s[(r, c)] + d,
+                        _ => {}
+                    }
+                }
                 (j, Some((st.clone(), m_fx)))
             }
             None => {

@@ -166,7 +166,7 @@ impl ContactJacobian {
     }
 
     /// d p_r / d h_c (zero outside `r`'s stencil).
-    #[inline]
+    #[cfg(test)]
     pub(crate) fn entry(&self, r: usize, c: usize) -> f64 {
         let (ir, jr) = ((r % self.nx) as isize, (r / self.nx) as isize);
         let (ic, jc) = ((c % self.nx) as isize, (c / self.nx) as isize);
