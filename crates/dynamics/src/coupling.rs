@@ -219,8 +219,9 @@ impl NewtonJacobian {
             Some(st) => {
                 // J = K - (S + D) over the free nodes and M_FX = S + D, with
                 // D the contact's stencil: S first, then the few entries D
-                // touches, each as (S + D) (the same arithmetic as entry by
-                // entry, without a stencil lookup for every entry).
+                // touches, each as (S + D) (the same values as entry by entry
+                // but for the sign of a zero, without a stencil lookup for
+                // every entry).
                 let (free, held) = (&st.free, &st.held);
                 let mut j = Mat::<f64>::from_fn(free.len(), free.len(), |r, c| st.k[(r, c)] - s[(free[r], free[c])]);
                 let mut m_fx = Mat::<f64>::from_fn(free.len(), held.len(), |r, c| s[(free[r], held[c])]);

@@ -233,10 +233,11 @@ pub const MAX_STEPS_PER_DEGREE: usize = 2000;
 /// 48 is three times the most the settled runs measured here need, and
 /// stops a dry liner within its first cycle. It also stops robustness
 /// design 36 (140 um clearance on an 8.8 um oil film: 49 impacts by 652 deg
-/// of its first cycle), which ran at stop 23: whether such a skirt settles
-/// below the limit after its first cycle is not measured, so the rule is
-/// not final (docs/performance.md, stop 25). A count, not a time, so the
-/// outcome never depends on the machine's load.
+/// of its first cycle), which ran at stop 23. With the limit raised it
+/// does not settle: 48 impacts in its fourth cycle, the cycles differing
+/// by 330-380 um, 91 % of its friction work contact, its thrust film's
+/// energy balance 3.9e-2 off (docs/performance.md, stop 27). A count, not
+/// a time, so the outcome never depends on the machine's load.
 pub const MAX_IMPACTS_PER_CYCLE: usize = 48;
 
 /// Failed right-hand sides allowed in one cycle before the run stops as

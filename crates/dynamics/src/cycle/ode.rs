@@ -107,7 +107,9 @@ pub(crate) const OIL_MISS_TOLERANCE: f64 = 1e-3;
 /// which the next step's limit leaves out ([`FilmStart::shift`]) but the
 /// cycle's oil count keeps: at a tenth of the limit, the count misses by at
 /// most 1e-4 of the oil through the film over the cycle, a tenth of its own
-/// tolerance, even if every move stored oil the same way.
+/// tolerance, even if every move stored oil the same way (where the oil
+/// through the step sets the limit's scale; where the floor of what the
+/// gap holds sets it, near the dead centres, 1e-4 of that floor a step).
 pub(crate) const REUSE_OIL_SHARE: f64 = 1e-1;
 /// Smallest oil scale of [`SkirtOde::oil_miss`] as a share of the oil the
 /// film's gap can hold (where the sliding nearly stops and little oil goes
@@ -244,11 +246,11 @@ impl<'a> SkirtOde<'a> {
     /// gap is exact, and a move of 1 % of the integrator's absolute
     /// tolerance on the eccentricities is below what the integrator resolves.
     /// On the shipped case the last correction moves the gap by 2e-11 m on
-    /// average; with [`REUSE_OIL_SHARE`] as well, 82 % of the accepted
+    /// average; with [`REUSE_OIL_SHARE`] as well, 77 % of the accepted
     /// points are taken. The content a point so taken carries on differs
-    /// from the accepted point's own by at most a quarter of the oil
-    /// count's tolerance for a step (the coupling's noise sets that, not
-    /// the move; the test below).
+    /// from the accepted point's own by at most a tenth of the oil count's
+    /// tolerance for a step (the coupling's noise sets that, not the move;
+    /// the tests below).
     pub(crate) fn reuse_gap(coupling: Coupling, atol_eccentricity: f64) -> f64 {
         match coupling {
             Coupling::Newton { tolerance, .. } | Coupling::FixedPoint { tolerance, .. } => 0.1 * tolerance,
@@ -296,7 +298,8 @@ impl<'a> SkirtOde<'a> {
     /// corrector's evaluation, with neither, the shipped case's step fell
     /// to 1.5e-10 s at 327.6 deg).
     fn moved_oil(&self, from: &[f64], to: &[f64], dt: f64) -> f64 {
-        let (dt_top, dt_bottom) = (to[0] - from[0], to[1] - from[1]);
+        let (de_top, de_bottom) = (to[0] - from[0], to[1] - from[1]);
+        let (dv_top, dv_bottom) = (to[2] - from[2], to[3] - from[3]);
         let mut worst = 0.0f64;
         for side in &self.sides {
             let m = &side.mesh;
@@ -310,9 +313,12 @@ impl<'a> SkirtOde<'a> {
                     }
                     let k = g.index(i, j);
                     let w = m.z[i] / m.length;
-                    let dh = (dt_top + (dt_bottom - dt_top) * w) * m.cos_theta[k];
+                    // The gap's move, and its rate's over the step (the
+                    // stored oil takes the rate times the step).
+                    let dh = (de_top + (de_bottom - de_top) * w) * m.cos_theta[k];
+                    let dr = (dv_top + (dv_bottom - dv_top) * w) * m.cos_theta[k] * dt;
                     let f = side.local_film(k);
-                    moved += theta[k] * f.volume_rate_per_gap * dh.abs();
+                    moved += theta[k] * f.volume_rate_per_gap * (dh.abs() + dr.abs());
                     capacity += f.volume_height;
                 }
             }
@@ -629,9 +635,13 @@ impl OdeSystem for SkirtOde<'_> {
 
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), DynamicsError> {
         self.counters.rhs_evaluations += 1;
+        // At the accepted point itself `evaluate` returns the accepted
+        // figures without solving, and the sides keep an older film: no
+        // corrector point (accept never takes one there anyway).
+        let solves = self.accepted.is_none_or(|a| t - a.t > SAME_POINT * self.t_cycle || y[..4] != a.y);
         let result = self.evaluate(t, y, dydt);
         self.corrector = None;
-        if result.is_ok() {
+        if result.is_ok() && solves {
             let mut c = CorrectorPoint { y: [0.0; NSTATE], dydt: [0.0; NSTATE] };
             c.y.copy_from_slice(y);
             c.dydt.copy_from_slice(dydt);
@@ -784,85 +794,157 @@ mod tests {
     use crate::compliance::SkirtShell;
     use crate::cycle::{integrator_options, ComplianceSource, CycleOptions, NewtonSystem};
 
+    /// The coupling's tolerance of the tests' engine, m (the shipped one).
+    const TOLERANCE: f64 = 1e-9;
+
+    /// The compliant Waukesha-like reference engine with the transient film
+    /// and the elastic squeeze.
+    fn engine() -> Engine {
+        let mut case = crate::reference::waukesha_like();
+        case.compliance = ComplianceSource::Shell(SkirtShell::aluminium(case.skirt.radius, 5e-3));
+        case.coupling =
+            Coupling::Newton { tolerance: TOLERANCE, max_iterations: 200, system: NewtonSystem::NestedThenCombined };
+        case.film.storage = FilmStorage::Transient;
+        case.elastic_squeeze = true;
+        Engine::new(case).expect("the reference engine builds")
+    }
+
+    /// Integrates from a centred start to `ca_end` deg as the cycle driver
+    /// does (accepting every integrator point), calling `inspect` at each
+    /// accepted point before `accept`; returns the accepted steps.
+    fn integrate(
+        ode: &mut SkirtOde<'_>,
+        ca_end: f64,
+        mut inspect: impl FnMut(&mut SkirtOde<'_>, f64, &[f64]),
+    ) -> usize {
+        let options = CycleOptions::default();
+        let omega = ode.case.omega;
+        let mut bdf = Bdf::new(NSTATE, integrator_options(&options, omega)).unwrap();
+        let y0 = [0.0; NSTATE];
+        bdf.init(0.0, &y0).unwrap();
+        ode.accept(0.0, &y0).unwrap();
+        ode.restart_balances();
+        let t_end = ca_end.to_radians() / omega;
+        bdf.set_stop_time(Some(t_end));
+        let mut steps = 0;
+        while bdf.t() < t_end {
+            bdf.step(ode).unwrap();
+            steps += 1;
+            let (t, y) = (bdf.t(), bdf.y().to_vec());
+            inspect(ode, t, &y);
+            ode.accept(t, &y).unwrap();
+        }
+        steps
+    }
+
     /// Where [`SkirtOde::accept`] takes the corrector's last evaluation as
     /// the accepted point's, a fresh evaluation at the accepted point has
     /// the same film content and deformation, to within what the step and
     /// the coupling resolve.
     ///
     /// What accept keeps of an evaluation is each side's oil content (the
-    /// next step starts from it) and its deformation. Two evaluations of
-    /// one point agree in deformation only to the coupling's tolerance
-    /// (each within about it of the fixed point); with the gap's move within
+    /// next step starts from it) and its deformation. The fresh evaluation
+    /// starts its coupling as at a new time (from the extrapolated
+    /// deformation, not from the kept one), so the two agree in
+    /// deformation only to the coupling's tolerance (each within about it
+    /// of the fixed point); with the gap's move within
     /// [`SkirtOde::reuse_gap`], within 3 tolerances. That noise, not the
-    /// move (ten times smaller), sets the content's difference, which must
-    /// stay below half the content's own error control per step,
-    /// [`OIL_MISS_TOLERANCE`] of the oil through the film in the step (or of
-    /// [`OIL_MISS_FLOOR`] of what the gap holds, as in
-    /// [`SkirtOde::oil_miss`]): measured here, at most 0.23 of it and 1.8
-    /// tolerances, with 2 832 of the 3 204 accepted points taken. The compliant Waukesha-like reference engine with the
-    /// transient film and the elastic squeeze, from a centred start through
-    /// the firing TDC to 420 deg.
+    /// move (ten times smaller), sets the difference of a side's oil (the
+    /// oil count's own measure), which must stay below half the content's
+    /// error control per step, [`OIL_MISS_TOLERANCE`] of the oil through
+    /// the film in the step (or of [`OIL_MISS_FLOOR`] of what the gap
+    /// holds, as in [`SkirtOde::oil_miss`]), so that the step's own storage
+    /// error keeps the other half. From a centred start through the firing
+    /// TDC to 420 deg.
     #[test]
     fn an_accepted_point_taken_from_the_corrector_keeps_its_own_film() {
-        let mut case = crate::reference::waukesha_like();
-        case.compliance = ComplianceSource::Shell(SkirtShell::aluminium(case.skirt.radius, 5e-3));
-        let tolerance = 1e-9;
-        case.coupling = Coupling::Newton { tolerance, max_iterations: 200, system: NewtonSystem::NestedThenCombined };
-        case.film.storage = FilmStorage::Transient;
-        case.elastic_squeeze = true;
-        let engine = Engine::new(case).expect("the reference engine builds");
+        let engine = engine();
         let options = CycleOptions::default();
-        let omega = engine.case().omega;
         let mut ode = SkirtOde::new(&engine, options.max_dh_over_h, options.atol_eccentricity).unwrap();
-        assert_eq!(ode.reuse_gap, 0.1 * tolerance);
-        let mut bdf = Bdf::new(NSTATE, integrator_options(&options, omega)).unwrap();
-        let y0 = [0.0; NSTATE];
-        bdf.init(0.0, &y0).unwrap();
-        ode.accept(0.0, &y0).unwrap();
-        let t_end = 420f64.to_radians() / omega;
-        bdf.set_stop_time(Some(t_end));
-        let (mut steps, mut compared, mut worst_oil, mut worst_elastic) = (0usize, 0usize, 0.0f64, 0.0f64);
-        while bdf.t() < t_end {
-            bdf.step(&mut ode).unwrap();
-            steps += 1;
-            let (t, y) = (bdf.t(), bdf.y().to_vec());
+        assert_eq!(ode.reuse_gap, 0.1 * TOLERANCE);
+        let omega = ode.case.omega;
+        let (mut compared, mut worst_oil, mut worst_elastic) = (0usize, 0.0f64, 0.0f64);
+        let steps = integrate(&mut ode, 420.0, |ode, t, y| {
             let dt = t - ode.accepted.expect("accepted before").t;
-            if ode.corrector_at(t, &y, dt).is_some() {
-                let kept: Vec<(f64, Vec<f64>)> =
-                    ode.sides.iter().map(|s| (s.solver.film_volumes().0, s.elastic.clone())).collect();
-                // The accepted point's own evaluation; accept then
-                // evaluates too, as it did before the shortcut.
-                ode.corrector = None;
-                let mut dydt = [0.0; NSTATE];
-                ode.evaluate(t, &y, &mut dydt).unwrap();
-                for (side, (oil, elastic)) in ode.sides.iter().zip(&kept) {
-                    let (own, gap_volume) = side.solver.film_volumes();
-                    let through = dt * side.film.flows.total_in.max(side.film.flows.total_out);
-                    let bound = 0.5 * OIL_MISS_TOLERANCE * through.max(OIL_MISS_FLOOR * gap_volume);
-                    let ca = (omega * t).to_degrees();
-                    assert!(
-                        (oil - own).abs() <= bound,
-                        "at {ca:.3} deg the corrector's oil {oil:e} m^3 misses the accepted point's {own:e} by more \
-                         than {bound:e}"
-                    );
-                    let moved = elastic.iter().zip(&side.elastic).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-                    assert!(
-                        moved <= 3.0 * tolerance,
-                        "at {ca:.3} deg the corrector's deformation differs from the accepted point's by {moved:e} m"
-                    );
-                    worst_oil = worst_oil.max((oil - own).abs() / bound);
-                    worst_elastic = worst_elastic.max(moved / tolerance);
-                }
-                compared += 1;
+            if ode.corrector_at(t, y, dt).is_none() {
+                return;
             }
-            ode.accept(t, &y).unwrap();
-        }
+            let kept: Vec<(f64, Vec<f64>)> =
+                ode.sides.iter().map(|s| (s.solver.film_volumes().0, s.elastic.clone())).collect();
+            // The accepted point's own evaluation, its coupling started as
+            // at a new time; accept then evaluates too.
+            ode.corrector = None;
+            for side in &mut ode.sides {
+                side.elastic_time = f64::NEG_INFINITY;
+            }
+            let mut dydt = [0.0; NSTATE];
+            ode.evaluate(t, y, &mut dydt).unwrap();
+            let ca = (omega * t).to_degrees();
+            for (side, (oil, elastic)) in ode.sides.iter().zip(&kept) {
+                let (own, gap_volume) = side.solver.film_volumes();
+                let through = dt * side.film.flows.total_in.max(side.film.flows.total_out);
+                let bound = 0.5 * OIL_MISS_TOLERANCE * through.max(OIL_MISS_FLOOR * gap_volume);
+                assert!(
+                    (oil - own).abs() <= bound,
+                    "at {ca:.3} deg the corrector's oil {oil:e} m^3 misses the accepted point's {own:e} by more \
+                     than {bound:e}"
+                );
+                let moved = elastic.iter().zip(&side.elastic).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+                assert!(
+                    moved <= 3.0 * TOLERANCE,
+                    "at {ca:.3} deg the corrector's deformation differs from the accepted point's by {moved:e} m"
+                );
+                worst_oil = worst_oil.max((oil - own).abs() / (2.0 * bound));
+                worst_elastic = worst_elastic.max(moved / TOLERANCE);
+            }
+            compared += 1;
+        });
         eprintln!(
-            "{compared} of {steps} accepted points taken from the corrector; worst oil {worst_oil:.2e} of its \
-             bound, worst deformation {worst_elastic:.2e} tolerances"
+            "{compared} of {steps} accepted points taken from the corrector; worst oil {worst_oil:.2e} of the \
+             step's tolerance, worst deformation {worst_elastic:.2e} coupling tolerances"
         );
         // The shortcut must be what most points take, or it saves nothing
-        // (82 % on the shipped case).
+        // (77 % on the shipped case).
         assert!(compared * 2 > steps, "only {compared} of {steps} accepted points were the corrector's");
+    }
+
+    /// The shortcut as the cycle driver runs it, against the same run
+    /// evaluating every accepted point: most points are taken
+    /// ([`CycleCounters::accepted_as_evaluated`]), the steps do not
+    /// collapse (taking every corrector's evaluation, without
+    /// [`FilmStart::shift`] and the bounds, made the shipped case's step
+    /// fall to 1.5e-10 s), and each side's oil count, an independent
+    /// measure (the oil the film holds against the oil through its edges),
+    /// closes as well as without the shortcut to within 1e-4 of the oil
+    /// through it ([`REUSE_OIL_SHARE`]'s bound on what the moves may
+    /// store). To 420 deg from a centred start.
+    #[test]
+    fn the_shortcut_keeps_the_oil_count_and_the_steps() {
+        let engine = engine();
+        let options = CycleOptions::default();
+        let run = |reuse: bool| {
+            let mut ode = SkirtOde::new(&engine, options.max_dh_over_h, options.atol_eccentricity).unwrap();
+            if !reuse {
+                // No move is within a negative bound: every point evaluated.
+                ode.reuse_gap = -1.0;
+            }
+            let steps = integrate(&mut ode, 420.0, |_, _, _| {});
+            let balances = [ode.sides[0].balance.balance(), ode.sides[1].balance.balance()];
+            (steps, ode.counters, balances)
+        };
+        let (steps, counters, with) = run(true);
+        let (plain_steps, plain, without) = run(false);
+        assert_eq!(plain.accepted_as_evaluated, 0);
+        assert!(counters.accepted_as_evaluated * 2 > steps, "{} of {steps}", counters.accepted_as_evaluated);
+        assert!(steps as f64 <= 1.05 * plain_steps as f64, "{steps} steps against {plain_steps}");
+        assert!(counters.reynolds_solves < plain.reynolds_solves);
+        for (a, b) in with.iter().zip(&without) {
+            eprintln!("oil count {:e} with the shortcut, {:e} without", a.mass_balance, b.mass_balance);
+            assert!((a.mass_balance - b.mass_balance).abs() <= 1e-4, "{a:?} against {b:?}");
+        }
+        eprintln!(
+            "{steps} steps ({} taken), {} film solves; {plain_steps} steps, {} film solves without",
+            counters.accepted_as_evaluated, counters.reynolds_solves, plain.reynolds_solves
+        );
     }
 }
