@@ -160,6 +160,9 @@ pub(crate) struct Stiffness {
     pub(crate) free: Vec<usize>,
     /// Nodes held fixed: zero row and column of `C`.
     pub(crate) held: Vec<usize>,
+    /// Each node's place: whether it is free, and its index among the free
+    /// nodes or among the held ones.
+    pub(crate) place: Vec<(bool, usize)>,
     /// `C_FF^-1`, free x free.
     pub(crate) k: faer::Mat<f64>,
 }
@@ -200,7 +203,14 @@ impl Stiffness {
         let mut defect = Mat::<f64>::identity(nf, nf);
         matmul(defect.as_mut(), Accum::Add, cff.as_ref(), k.as_ref(), -1.0, Par::Seq);
         let worst = (0..nf).flat_map(|j| defect.col(j).iter()).fold(0.0_f64, |m, v| m.max(v.abs()));
-        (worst <= Self::MAX_DEFECT).then_some(Self { free, held, k })
+        let mut place = vec![(false, 0usize); n];
+        for (p, &f) in free.iter().enumerate() {
+            place[f] = (true, p);
+        }
+        for (p, &h) in held.iter().enumerate() {
+            place[h] = (false, p);
+        }
+        (worst <= Self::MAX_DEFECT).then_some(Self { free, held, place, k })
     }
 }
 
@@ -225,16 +235,8 @@ impl NewtonJacobian {
                 let (free, held) = (&st.free, &st.held);
                 let mut j = Mat::<f64>::from_fn(free.len(), free.len(), |r, c| st.k[(r, c)] - s[(free[r], free[c])]);
                 let mut m_fx = Mat::<f64>::from_fn(free.len(), held.len(), |r, c| s[(free[r], held[c])]);
-                // Each node's place among the free nodes or the held ones.
-                let mut place = vec![(false, 0usize); n];
-                for (p, &f) in free.iter().enumerate() {
-                    place[f] = (true, p);
-                }
-                for (p, &h) in held.iter().enumerate() {
-                    place[h] = (false, p);
-                }
                 for (r, c, d) in contact.entries() {
-                    let ((r_free, pr), (c_free, pc)) = (place[r], place[c]);
+                    let ((r_free, pr), (c_free, pc)) = (st.place[r], st.place[c]);
                     match (r_free, c_free) {
                         (true, true) => j[(pr, pc)] = st.k[(pr, pc)] - (s[(r, c)] + d),
                         (true, false) => m_fx[(pr, pc)] = s[(r, c)] + d,

@@ -269,6 +269,15 @@ pub struct SideMesh {
 }
 
 impl SideMesh {
+    /// How far node `k` moves towards the liner when the top and bottom
+    /// eccentricities change by `d` (or at what rate, for rates), m: the
+    /// change `d_t + (d_b - d_t) z / L_s` along the skirt times `cos(theta)`;
+    /// the node's gap falls by as much ([`SideMesh::gap_and_rate`]).
+    pub fn normal_move(&self, k: usize, d: [f64; 2]) -> f64 {
+        let w = self.z[k % self.grid.nx] / self.length;
+        (d[0] + (d[1] - d[0]) * w) * self.cos_theta[k]
+    }
+
     /// Nominal gap (without elastic deformation) and its rate for a piston
     /// at `(e_t, e_b)` moving at `(de_t, de_b)`, per node, into `gap` and
     /// `rate` (m, m/s). `extra` is added to the gap (thermal growth).

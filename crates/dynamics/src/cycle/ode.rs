@@ -4,7 +4,7 @@
 
 use pfric_contact::{GreenwoodTripp, WavyContact};
 use pfric_reynolds::waviness::WaveProfile;
-use pfric_reynolds::{FilmSolver, FilmSummary, SolverOptions};
+use pfric_reynolds::{FilmSolver, FilmSummary, LocalFilm, SolverOptions};
 
 use super::contact::ContactJacobian;
 use super::side::{advance_divided_differences, film_model, BalanceSums, FilmStart, SideEval, SideState};
@@ -298,34 +298,45 @@ impl<'a> SkirtOde<'a> {
     /// corrector's evaluation, with neither, the shipped case's step fell
     /// to 1.5e-10 s at 327.6 deg).
     fn moved_oil(&self, from: &[f64], to: &[f64], dt: f64) -> f64 {
-        let (de_top, de_bottom) = (to[0] - from[0], to[1] - from[1]);
-        let (dv_top, dv_bottom) = (to[2] - from[2], to[3] - from[3]);
+        let move_by = [to[0] - from[0], to[1] - from[1]];
+        let rate_by = [to[2] - from[2], to[3] - from[3]];
+        self.oil_share(dt, |side, k, theta, f| {
+            // The gap's move, and its rate's over the step (the stored oil
+            // takes the rate times the step).
+            let dh = side.mesh.normal_move(k, move_by);
+            let dr = side.mesh.normal_move(k, rate_by) * dt;
+            theta * f.volume_rate_per_gap * (dh.abs() + dr.abs())
+        })
+    }
+
+    /// The worse side's oil summed by `node_oil(side, k, theta_k, film)`
+    /// (m of oil height per node) over the film's interior nodes, each once,
+    /// as a share of the oil count's scale for a step `dt`: the oil through
+    /// the film in the step, or [`OIL_MISS_FLOOR`] of what the gap holds if
+    /// more (the floor is a share of what the gap can hold, not of the oil
+    /// in it: a dry film's round-off must not set the step). The measure of
+    /// both [`SkirtOde::oil_miss`] and [`SkirtOde::moved_oil`].
+    fn oil_share(&self, dt: f64, node_oil: impl Fn(&SideState, usize, f64, &LocalFilm) -> f64) -> f64 {
         let mut worst = 0.0f64;
         for side in &self.sides {
-            let m = &side.mesh;
-            let g = m.grid;
+            let g = side.mesh.grid;
             let theta = side.solver.film_fraction();
-            let (mut moved, mut capacity) = (0.0, 0.0);
+            let (mut oil, mut capacity) = (0.0, 0.0);
             for j in 0..g.ny {
                 for i in 0..g.nx {
                     if g.on_edge(i, j) || g.canonical(i, j) != (i, j) {
                         continue;
                     }
                     let k = g.index(i, j);
-                    let w = m.z[i] / m.length;
-                    // The gap's move, and its rate's over the step (the
-                    // stored oil takes the rate times the step).
-                    let dh = (de_top + (de_bottom - de_top) * w) * m.cos_theta[k];
-                    let dr = (dv_top + (dv_bottom - dv_top) * w) * m.cos_theta[k] * dt;
                     let f = side.local_film(k);
-                    moved += theta[k] * f.volume_rate_per_gap * (dh.abs() + dr.abs());
+                    oil += node_oil(side, k, theta[k], &f);
                     capacity += f.volume_height;
                 }
             }
             let through = dt * side.film.flows.total_in.max(side.film.flows.total_out);
             let scale = through.max(OIL_MISS_FLOOR * capacity * g.dx() * g.dy());
             if scale > 0.0 {
-                worst = worst.max(moved * g.dx() * g.dy() / scale);
+                worst = worst.max((oil * g.dx() * g.dy()).abs() / scale);
             }
         }
         worst
@@ -361,12 +372,9 @@ impl<'a> SkirtOde<'a> {
             std::mem::swap(&mut side.before, &mut side.accepted);
             side.solver.oil_state(&mut side.accepted.fraction, &mut side.accepted.volume);
             side.accepted.elastic.copy_from_slice(&side.elastic);
-            let m = &side.mesh;
             for k in 0..side.accepted.shift.len() {
-                let w = m.z[k % m.grid.nx] / m.length;
-                // The gap falls as the eccentricity towards the side grows
-                // (`SideMesh::gap_and_rate`).
-                let dh = -(moved[0] + (moved[1] - moved[0]) * w) * m.cos_theta[k];
+                // The gap falls as the node moves towards the liner.
+                let dh = -side.mesh.normal_move(k, moved);
                 side.accepted.shift[k] = if dh == 0.0 { 0.0 } else { side.local_film(k).volume_rate_per_gap * dh };
             }
             match dt {
@@ -556,32 +564,10 @@ impl SkirtOde<'_> {
     /// step adds to the cycle's oil count's imbalance. The elastic part of
     /// the squeeze is the step's own secant and misses nothing.
     pub(crate) fn oil_miss(&self, dt: f64) -> f64 {
-        let mut worst = 0.0f64;
-        for side in &self.sides {
-            let g = side.mesh.grid;
-            let theta = side.solver.film_fraction();
-            let (mut miss, mut capacity) = (0.0, 0.0);
-            for j in 0..g.ny {
-                for i in 0..g.nx {
-                    if g.on_edge(i, j) || g.canonical(i, j) != (i, j) {
-                        continue;
-                    }
-                    let k = g.index(i, j);
-                    let f = side.local_film(k);
-                    let stored = f.volume_rate_per_gap * (side.rate[k] * dt + side.total[k] - side.reference_gap[k]);
-                    miss += theta[k] * (stored - (f.volume_height - side.accepted.volume[k] - side.accepted.shift[k]));
-                    capacity += f.volume_height;
-                }
-            }
-            // The floor is a share of what the gap can hold, not of the oil
-            // in it: a dry film's round-off must not set the step.
-            let through = dt * side.film.flows.total_in.max(side.film.flows.total_out);
-            let scale = through.max(OIL_MISS_FLOOR * capacity * g.dx() * g.dy());
-            if scale > 0.0 {
-                worst = worst.max((miss * g.dx() * g.dy()).abs() / scale);
-            }
-        }
-        worst
+        self.oil_share(dt, |side, k, theta, f| {
+            let stored = f.volume_rate_per_gap * (side.rate[k] * dt + side.total[k] - side.reference_gap[k]);
+            theta * (stored - (f.volume_height - side.accepted.volume[k] - side.accepted.shift[k]))
+        })
     }
 
     /// Length of the last accepted step, s (0 before the second accepted
@@ -599,13 +585,11 @@ impl SkirtOde<'_> {
     /// height of the film model; the gap itself for a smooth film) of the
     /// latest evaluation.
     pub(crate) fn dh_over_h(&self, y_old: &[f64], y_new: &[f64]) -> f64 {
-        let (dt, db) = (y_new[0] - y_old[0], y_new[1] - y_old[1]);
+        let moved = [y_new[0] - y_old[0], y_new[1] - y_old[1]];
         let mut worst = 0.0f64;
         for side in &self.sides {
-            let m = &side.mesh;
             for k in 0..side.total.len() {
-                let w = m.z[k % m.grid.nx] / m.length;
-                let dh = (dt + (db - dt) * w) * m.cos_theta[k];
+                let dh = side.mesh.normal_move(k, moved);
                 let film = side.local_film(k).volume_height.max(1e-9);
                 worst = worst.max(dh.abs() / film);
             }
