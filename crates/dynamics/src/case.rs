@@ -4,6 +4,8 @@
 //! the film grid, so the run and its finer-grid retry never rebuild or
 //! re-check them.
 
+use std::sync::Arc;
+
 use pfric_contact::{GreenwoodTripp, Material, Roughness};
 use pfric_reynolds::waviness::WaveProfile;
 use pfric_reynolds::Cavitation;
@@ -15,6 +17,7 @@ use crate::liner::SkirtOilTemperature;
 use crate::lubricant::Oil;
 use crate::piston::PistonInertia;
 use crate::skirt::{Side, SideMesh, SkirtGeometry};
+use crate::surfaces::{SurfaceCache, SurfaceTables};
 use crate::DynamicsError;
 
 /// Where the oil viscosity comes from.
@@ -269,14 +272,23 @@ pub struct Engine {
     meshes: [SideMesh; 2],
     compliance: [Option<ComplianceMatrix>; 2],
     asperities: Option<GreenwoodTripp>,
+    /// The film model's and the wavy crests' tables, shared by both sides.
+    surfaces: Arc<SurfaceTables>,
 }
 
 impl Engine {
-    /// Builds the side meshes and, for a compliant skirt, the compliance of
-    /// each side on its film grid. A compliant skirt's dense compliance holds
-    /// at most [`MAX_DENSE_NODES`] nodes per side
-    /// ([`DynamicsError::DenseCompliance`]).
+    /// Builds the side meshes, the surface tables and, for a compliant
+    /// skirt, the compliance of each side on its film grid. A compliant
+    /// skirt's dense compliance holds at most [`MAX_DENSE_NODES`] nodes per
+    /// side ([`DynamicsError::DenseCompliance`]).
     pub fn new(case: EngineCase) -> Result<Self, DynamicsError> {
+        Self::with_cache(case, &SurfaceCache::new())
+    }
+
+    /// As [`Engine::new`], taking the surface tables from `cache` where an
+    /// engine with the same texture and contact law built them before (a
+    /// sweep's runs), and leaving them there otherwise.
+    pub fn with_cache(case: EngineCase, cache: &SurfaceCache) -> Result<Self, DynamicsError> {
         let f = &case.film;
         let meshes = [
             case.skirt.mesh(Side::Thrust, f.axial_nodes, f.circumferential_nodes)?,
@@ -334,7 +346,8 @@ impl Engine {
             }
             None => None,
         };
-        Ok(Self { case, meshes, compliance, asperities })
+        let surfaces = cache.tables(&case.texture, case.contact.as_ref(), asperities.as_ref())?;
+        Ok(Self { case, meshes, compliance, asperities, surfaces })
     }
 
     /// The case as given.
@@ -358,6 +371,11 @@ impl Engine {
         self.asperities.as_ref()
     }
 
+    /// The surface tables (film model, wavy crests' contact).
+    pub(crate) fn surfaces(&self) -> &Arc<SurfaceTables> {
+        &self.surfaces
+    }
+
     /// The same case on a film grid 1.5 times as fine each way (the
     /// finer-grid retry of [`crate::cycle::run_refining`]).
     pub fn refined(&self) -> Result<Self, DynamicsError> {
@@ -365,7 +383,10 @@ impl Engine {
         let [axial, circumferential] = refined_film_nodes([case.film.axial_nodes, case.film.circumferential_nodes]);
         case.film.axial_nodes = axial;
         case.film.circumferential_nodes = circumferential;
-        Self::new(case)
+        // The texture and contact law are the same: so are the tables.
+        let cache = SurfaceCache::new();
+        cache.insert(&case.texture, case.contact.as_ref(), self.surfaces.clone());
+        Self::with_cache(case, &cache)
     }
 }
 

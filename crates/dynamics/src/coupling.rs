@@ -740,7 +740,7 @@ impl SideState {
             // Contact pressure from the gap to the crests' mean line, and
             // its slope (for the Newton coupling).
             let (peak, deepest) = contact_pressure(
-                ContactLaw::of(self.wavy.as_ref(), asperities),
+                ContactLaw::of(self.wavy.as_deref(), asperities),
                 mesh,
                 ca_deg,
                 &self.total,
@@ -892,7 +892,7 @@ impl SideState {
             let mut foundation = SkirtFoundation {
                 compliance: self.compliance.as_ref().expect("coupled"),
                 stiffness: self.stiffness.as_ref(),
-                law: ContactLaw::of(self.wavy.as_ref(), asperities),
+                law: ContactLaw::of(self.wavy.as_deref(), asperities),
                 mesh,
                 ca_deg,
                 contact: &mut self.contact,
@@ -912,7 +912,7 @@ impl SideState {
                         self.total[k] = self.gap[k] + self.elastic[k];
                     }
                     let (peak, deepest) = contact_pressure(
-                        ContactLaw::of(self.wavy.as_ref(), asperities),
+                        ContactLaw::of(self.wavy.as_deref(), asperities),
                         mesh,
                         ca_deg,
                         &self.total,

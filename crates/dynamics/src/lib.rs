@@ -2,6 +2,8 @@
 //!
 //! * [`kinematics`], [`gas`]: slider crank and cylinder pressure;
 //! * [`skirt`], [`compliance`]: skirt shape, side meshes, elastic skirt;
+//! * [`surfaces`]: the film model's and the wavy crests' tables of a
+//!   texture, built once and shared ([`surfaces::SurfaceCache`]);
 //! * [`piston`]: the equations of motion (2 x 2 mass matrix);
 //! * [`bdf`]: the variable-order BDF integrator;
 //! * [`cycle`]: the cycle driver tying them to the films of both sides;
@@ -32,6 +34,7 @@ mod quadrature;
 #[doc(hidden)]
 pub mod reference;
 pub mod skirt;
+pub mod surfaces;
 
 pub use error::DynamicsError;
 pub mod bdf;

@@ -18,6 +18,7 @@ use pfric_dynamics::lubricant::{Oil, OilLibrary};
 use pfric_dynamics::piston::PistonInertia;
 use pfric_dynamics::skirt::Side;
 use pfric_dynamics::skirt::{Profile, SkirtGeometry};
+use pfric_dynamics::surfaces::SurfaceCache;
 use pfric_dynamics::DynamicsError;
 use pfric_reynolds::waviness::WaveProfile;
 
@@ -343,6 +344,13 @@ pub struct CycleCase {
     pub name: String,
 }
 
+/// The surface tables of every engine this process builds
+/// ([`SurfaceCache`]): a sweep's runs are threads of one process.
+fn surface_cache() -> &'static SurfaceCache {
+    static CACHE: std::sync::OnceLock<SurfaceCache> = std::sync::OnceLock::new();
+    CACHE.get_or_init(SurfaceCache::new)
+}
+
 /// Builds the engine case from validated values.
 pub fn build(v: &Values) -> Result<CycleCase> {
     let file = v.file.display().to_string();
@@ -630,8 +638,10 @@ pub fn build(v: &Values) -> Result<CycleCase> {
         thermal,
     };
     // The side meshes, the compliance on the film grid and the contact law,
-    // built once by the dynamics crate; its errors named by their keys.
-    let engine = Engine::new(engine).map_err(|e| match e {
+    // built once by the dynamics crate; its errors named by their keys. The
+    // surface tables come from the process's cache: the runs of a sweep or
+    // a calibration that keep the texture share them.
+    let engine = Engine::with_cache(engine, surface_cache()).map_err(|e| match e {
         DynamicsError::DenseCompliance { axial_nodes, circumferential_nodes } => {
             let mut sources = vec![v.source_of("film.axial_nodes"), v.source_of("film.circumferential_nodes")];
             sources.dedup();

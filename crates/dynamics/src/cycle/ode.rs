@@ -2,13 +2,12 @@
 //! of both skirt sides ([`SkirtOde`]), the integrator's accepted points and
 //! its step controls (`dh/h`, the transient film's oil count).
 
-use pfric_contact::{GreenwoodTripp, WavyContact};
-use pfric_reynolds::waviness::WaveProfile;
+use pfric_contact::GreenwoodTripp;
 use pfric_reynolds::{FilmSolver, FilmSummary, LocalFilm, SolverOptions};
 
 use super::contact::ContactJacobian;
-use super::side::{advance_divided_differences, film_model, BalanceSums, FilmStart, SideEval, SideState};
-use super::{Coupling, CycleCounters, Engine, EngineCase, FilmStorage, MachiningWaviness, SideRow, Thermal, Viscosity};
+use super::side::{advance_divided_differences, BalanceSums, FilmStart, SideEval, SideState};
+use super::{Coupling, CycleCounters, Engine, EngineCase, FilmStorage, SideRow, Thermal, Viscosity};
 use crate::bdf::OdeSystem;
 use crate::compliance::ComplianceMatrix;
 use crate::coupling::{CouplingPoint, JacobianReuse, NestedBudget, Stiffness};
@@ -148,21 +147,7 @@ impl<'a> SkirtOde<'a> {
                  quasi-static deformation",
             ));
         }
-        let wavy = match (engine.asperities(), case.texture.waviness) {
-            (Some(c), Some(MachiningWaviness { profile, amplitude, wavelength })) if amplitude > 0.0 => {
-                let shape = match profile {
-                    WaveProfile::Sawtooth => pfric_contact::WaveShape::Sawtooth,
-                    WaveProfile::Sinusoid => pfric_contact::WaveShape::Sinusoid,
-                };
-                let w = pfric_contact::Waviness::new(shape, amplitude, wavelength)
-                    .map_err(|source| DynamicsError::ContactSetup { key: "skirt.waviness", source })?;
-                Some(
-                    WavyContact::rough(w, c.clone())
-                        .map_err(|source| DynamicsError::ContactSetup { key: "contact", source })?,
-                )
-            }
-            _ => None,
-        };
+        let surfaces = engine.surfaces();
         let make = |mesh: &SideMesh, compliance: Option<ComplianceMatrix>| -> Result<SideState, DynamicsError> {
             let f = &case.film;
             let mesh = mesh.clone();
@@ -176,8 +161,8 @@ impl<'a> SkirtOde<'a> {
             Ok(SideState {
                 mesh,
                 solver,
-                model: film_model(&case.texture)?,
-                wavy: wavy.clone(),
+                model: surfaces.film.clone(),
+                wavy: surfaces.wavy.clone(),
                 compliance,
                 gap: vec![0.0; n],
                 rate: vec![0.0; n],

@@ -2,25 +2,25 @@
 //! and model, compliance, the work vectors of an evaluation, the film at the
 //! integrator's accepted points and the running balances.
 
+use std::sync::Arc;
+
 use pfric_contact::WavyContact;
-use pfric_reynolds::film_model::Tabulated;
-use pfric_reynolds::flow_factors::PatirCheng;
-use pfric_reynolds::waviness::WavyFilmModel;
-use pfric_reynolds::{FilmModel, FilmSolver, FilmSummary, LocalFilm, Smooth};
+use pfric_reynolds::{FilmModel, FilmSolver, FilmSummary, LocalFilm};
 
 use super::contact::ContactJacobian;
-use super::{FilmBalance, MachiningWaviness, Snapshot, Texture};
+use super::{FilmBalance, Snapshot};
 use crate::compliance::ComplianceMatrix;
 use crate::coupling::{JacobianReuse, NestedBudget, NewtonJacobian, Stiffness};
 use crate::skirt::SideMesh;
-use crate::DynamicsError;
 
 /// State of one skirt side during the run.
 pub(crate) struct SideState {
     pub(crate) mesh: SideMesh,
     pub(crate) solver: FilmSolver,
-    pub(crate) model: Box<dyn FilmModel>,
-    pub(crate) wavy: Option<WavyContact>,
+    /// The film model (shared with the other side, [`crate::surfaces`]).
+    pub(crate) model: Arc<dyn FilmModel>,
+    /// The wavy crests' contact (shared likewise).
+    pub(crate) wavy: Option<Arc<WavyContact>>,
     pub(crate) compliance: Option<ComplianceMatrix>,
     pub(crate) gap: Vec<f64>,
     pub(crate) rate: Vec<f64>,
@@ -199,32 +199,6 @@ pub(crate) struct SideEval {
     pub(crate) peak_film: f64,
     pub(crate) mu_mid: f64,
 }
-
-pub(crate) fn film_model(texture: &Texture) -> Result<Box<dyn FilmModel>, DynamicsError> {
-    let rough =
-        if texture.roughness > 0.0 { Some(PatirCheng::new(texture.roughness, texture.gamma, 0.5)?) } else { None };
-    let model: Box<dyn FilmModel> = match (texture.waviness, rough) {
-        (None, None) => return Ok(Box::new(Smooth::default())),
-        // Patir-Cheng alone is cheaper than the table's interpolation.
-        (None, Some(r)) => return Ok(Box::new(r)),
-        (Some(MachiningWaviness { profile: p, amplitude: a, .. }), None) => {
-            Box::new(WavyFilmModel::new(p, a, Smooth::default())?)
-        }
-        (Some(MachiningWaviness { profile: p, amplitude: a, .. }), Some(r)) => Box::new(WavyFilmModel::rough(p, a, r)?),
-    };
-    // Wavy films cost microseconds a call; tabulate them once (within 0.2 %
-    // of the model, crates/reynolds/tests/tabulated.rs), densest where the
-    // crests touch.
-    let centre = texture.waviness.map_or(0.0, |w| w.amplitude);
-    Ok(Box::new(Tabulated::new(model.as_ref(), centre, TABLE_H_REF, TABLE_H_MAX, TABLE_POINTS)))
-}
-
-/// Finest spacing scale of the film-model table, m.
-pub(crate) const TABLE_H_REF: f64 = 0.02e-6;
-/// Half range of the film-model table around its centre, m.
-pub(crate) const TABLE_H_MAX: f64 = 5e-3;
-/// Points of the film-model table.
-pub(crate) const TABLE_POINTS: usize = 8192;
 
 impl SideState {
     /// The film model at node `k` of the total gap `total`: the solver's own
