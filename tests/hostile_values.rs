@@ -206,6 +206,46 @@ fn percent_of_a_zero_base_is_refused() {
     assert!(e.contains("zero.toml") && e.contains("engine.pin_offset_mm") && e.contains("base value is 0"), "{e}");
 }
 
+/// A waviness whose flanks are steeper than the crests' contact theory
+/// allows (100 um on a 10 um pitch) is refused before anything runs,
+/// naming the `--set`s that gave it and the keys that together make the
+/// crests' wave; a sweep refuses
+/// the same waviness on its axis in its check of every run, before its
+/// first run starts (the surface tables are built when a run starts, but
+/// their inputs are checked with the case).
+#[test]
+fn a_texture_that_cannot_be_tabulated_is_refused_with_its_keys() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("steep");
+    let o = cycle(&case(), &out, &["--set", "skirt.waviness_um=100", "--set", "skirt.waviness_wavelength_mm=0.01"]);
+    let e = refused(&o, &out);
+    assert!(
+        e.contains("--set skirt.waviness_um=100")
+            && e.contains("--set skirt.waviness_wavelength_mm=0.01")
+            && e.contains("`skirt.waviness_wavelength_mm`")
+            && e.contains("flank slope"),
+        "{e}"
+    );
+
+    let grid = dir.path().join("steep.toml");
+    std::fs::write(
+        &grid,
+        format!(
+            "[grid]\nbase = {:?}\ndesign = \"full-factorial\"\n{}skirt.waviness_wavelength_mm = 0.01\n\
+             [[axis]]\nkey = \"skirt.waviness_um\"\nvalues = [1.0, 100.0]\n",
+            case().display().to_string(),
+            crate::common::sweep_grid::COARSE_RIGID_SET,
+        ),
+    )
+    .unwrap();
+    let sweep_out = dir.path().join("sweep");
+    let o = pfric().arg("sweep").arg(&grid).arg("--out").arg(&sweep_out).arg("--quiet").output().unwrap();
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(e.contains("skirt.waviness_um") && e.contains("flank slope"), "{e}");
+    assert!(!sweep_out.join("sweep.csv").exists(), "no run may start: {e}");
+}
+
 fn film_file(dir: &Path, gap: &str) -> PathBuf {
     let p = dir.join("film.toml");
     std::fs::write(

@@ -1,8 +1,9 @@
 //! What defines an engine run ([`EngineCase`]: crank, gas, piston, skirt,
 //! film, oil, contact, compliance, thermal growth) and its validated form
-//! ([`Engine`]): the side meshes and the compliance matrices built once on
-//! the film grid, so the run and its finer-grid retry never rebuild or
-//! re-check them.
+//! ([`Engine`]): the side meshes, the contact law and the compliance
+//! matrices built once on the film grid, so the run and its finer-grid
+//! retry never rebuild or re-check them (and the surface tables shared,
+//! [`crate::surfaces`]).
 
 use std::sync::Arc;
 
@@ -17,7 +18,7 @@ use crate::liner::SkirtOilTemperature;
 use crate::lubricant::Oil;
 use crate::piston::PistonInertia;
 use crate::skirt::{Side, SideMesh, SkirtGeometry};
-use crate::surfaces::{SurfaceCache, SurfaceTables};
+use crate::surfaces::{check_texture, SurfaceCache, SurfaceTables};
 use crate::DynamicsError;
 
 /// Where the oil viscosity comes from.
@@ -264,31 +265,35 @@ pub struct CondensedCompliance {
 /// skirt is refused.
 const FE_MAX_OUTSIDE_SPACINGS: f64 = 0.1;
 
-/// A validated engine case: the side meshes and the compliance on the film
-/// grid, built once.
+/// A validated engine case: the side meshes, the contact law and the
+/// compliance on the film grid, built once, and the cache its runs take
+/// their surface tables from.
 #[derive(Clone, Debug)]
 pub struct Engine {
     case: EngineCase,
     meshes: [SideMesh; 2],
     compliance: [Option<ComplianceMatrix>; 2],
     asperities: Option<GreenwoodTripp>,
-    /// The film model's and the wavy crests' tables, shared by both sides.
-    surfaces: Arc<SurfaceTables>,
+    /// Where a run of this engine takes its surface tables from (shared
+    /// with the finer-grid retry, and with other engines built with it).
+    surfaces: Arc<SurfaceCache>,
 }
 
 impl Engine {
-    /// Builds the side meshes, the surface tables and, for a compliant
-    /// skirt, the compliance of each side on its film grid. A compliant
-    /// skirt's dense compliance holds at most [`MAX_DENSE_NODES`] nodes per
-    /// side ([`DynamicsError::DenseCompliance`]).
+    /// Builds the side meshes, the contact law and, for a compliant skirt,
+    /// the compliance of each side on its film grid, and checks the surface
+    /// texture's tables can be built (a run builds them when it starts,
+    /// [`crate::surfaces`]). A compliant skirt's dense compliance holds at
+    /// most [`MAX_DENSE_NODES`] nodes per side
+    /// ([`DynamicsError::DenseCompliance`]).
     pub fn new(case: EngineCase) -> Result<Self, DynamicsError> {
-        Self::with_cache(case, &SurfaceCache::new())
+        Self::with_cache(case, &Arc::new(SurfaceCache::new()))
     }
 
-    /// As [`Engine::new`], taking the surface tables from `cache` where an
-    /// engine with the same texture and contact law built them before (a
-    /// sweep's runs), and leaving them there otherwise.
-    pub fn with_cache(case: EngineCase, cache: &SurfaceCache) -> Result<Self, DynamicsError> {
+    /// As [`Engine::new`], its runs taking the surface tables from `cache`
+    /// where a run of an engine with the same texture and asperity law built
+    /// them before (a sweep's runs), and leaving theirs there otherwise.
+    pub fn with_cache(case: EngineCase, cache: &Arc<SurfaceCache>) -> Result<Self, DynamicsError> {
         let f = &case.film;
         let meshes = [
             case.skirt.mesh(Side::Thrust, f.axial_nodes, f.circumferential_nodes)?,
@@ -346,8 +351,8 @@ impl Engine {
             }
             None => None,
         };
-        let surfaces = cache.tables(&case.texture, case.contact.as_ref(), asperities.as_ref())?;
-        Ok(Self { case, meshes, compliance, asperities, surfaces })
+        check_texture(&case.texture, asperities.as_ref())?;
+        Ok(Self { case, meshes, compliance, asperities, surfaces: cache.clone() })
     }
 
     /// The case as given.
@@ -371,9 +376,10 @@ impl Engine {
         self.asperities.as_ref()
     }
 
-    /// The surface tables (film model, wavy crests' contact).
-    pub(crate) fn surfaces(&self) -> &Arc<SurfaceTables> {
-        &self.surfaces
+    /// The surface tables (film model, wavy crests' contact), from the
+    /// engine's cache or built now.
+    pub(crate) fn surfaces(&self) -> Result<Arc<SurfaceTables>, DynamicsError> {
+        self.surfaces.tables(&self.case.texture, self.asperities.as_ref())
     }
 
     /// The same case on a film grid 1.5 times as fine each way (the
@@ -384,9 +390,7 @@ impl Engine {
         case.film.axial_nodes = axial;
         case.film.circumferential_nodes = circumferential;
         // The texture and contact law are the same: so are the tables.
-        let cache = SurfaceCache::new();
-        cache.insert(&case.texture, case.contact.as_ref(), self.surfaces.clone());
-        Self::with_cache(case, &cache)
+        Self::with_cache(case, &self.surfaces)
     }
 }
 

@@ -344,11 +344,21 @@ pub struct CycleCase {
     pub name: String,
 }
 
+/// An error of the keys `keys` together: who set them (the case file or
+/// `--set`, each once), the keys, and the cause.
+fn texture_error(v: &Values, keys: &[&str], cause: &dyn std::error::Error) -> anyhow::Error {
+    let mut sources: Vec<String> = keys.iter().map(|k| v.source_of(k)).collect();
+    sources.sort();
+    sources.dedup();
+    let keys: Vec<String> = keys.iter().map(|k| format!("`{k}`")).collect();
+    anyhow::anyhow!("{}: {}: {}", sources.join(", "), keys.join(", "), crate::cmd::cycle::error_chain(cause))
+}
+
 /// The surface tables of every engine this process builds
 /// ([`SurfaceCache`]): a sweep's runs are threads of one process.
-fn surface_cache() -> &'static SurfaceCache {
-    static CACHE: std::sync::OnceLock<SurfaceCache> = std::sync::OnceLock::new();
-    CACHE.get_or_init(SurfaceCache::new)
+fn surface_cache() -> &'static std::sync::Arc<SurfaceCache> {
+    static CACHE: std::sync::OnceLock<std::sync::Arc<SurfaceCache>> = std::sync::OnceLock::new();
+    CACHE.get_or_init(Default::default)
 }
 
 /// Builds the engine case from validated values.
@@ -663,6 +673,14 @@ pub fn build(v: &Values) -> Result<CycleCase> {
         },
         DynamicsError::Compliance { side: None, source } => err("compliance", &source),
         DynamicsError::ContactLaw(source) => err("contact", &source),
+        // The surface texture's film model and crests (checked here, built
+        // when the run starts): named by the keys that set them.
+        DynamicsError::Roughness(source) => texture_error(v, &["skirt.roughness_um", "skirt.peklenik"], &source),
+        DynamicsError::WavyFilm(source) => texture_error(v, &["skirt.waviness_um", "skirt.waviness_profile"], &source),
+        DynamicsError::ContactSetup { key: "skirt.waviness", source } => {
+            texture_error(v, &["skirt.waviness_um", "skirt.waviness_wavelength_mm", "skirt.waviness_profile"], &source)
+        }
+        DynamicsError::ContactSetup { source, .. } => err("contact", &source),
         e => anyhow::Error::new(e).context(file.to_string()),
     })?;
     Ok(CycleCase { engine, options, name })

@@ -147,7 +147,7 @@ impl<'a> SkirtOde<'a> {
                  quasi-static deformation",
             ));
         }
-        let surfaces = engine.surfaces();
+        let surfaces = engine.surfaces()?;
         let make = |mesh: &SideMesh, compliance: Option<ComplianceMatrix>| -> Result<SideState, DynamicsError> {
             let f = &case.film;
             let mesh = mesh.clone();
