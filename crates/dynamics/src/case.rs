@@ -281,8 +281,8 @@ pub struct Engine {
 
 impl Engine {
     /// Builds the side meshes, the contact law and, for a compliant skirt,
-    /// the compliance of each side on its film grid, and checks the surface
-    /// texture's tables can be built (a run builds them when it starts,
+    /// the compliance of each side on its film grid, and checks the inputs
+    /// of the surface texture's tables (a run builds them when it starts,
     /// [`crate::surfaces`]). A compliant skirt's dense compliance holds at
     /// most [`MAX_DENSE_NODES`] nodes per side
     /// ([`DynamicsError::DenseCompliance`]).

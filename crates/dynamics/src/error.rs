@@ -55,10 +55,10 @@ pub enum DynamicsError {
         source: FilmError,
     },
     /// The roughness's flow factors could not be built.
-    #[error("invalid input `skirt.roughness`")]
+    #[error("invalid input `skirt.roughness_um`, `skirt.peklenik`")]
     Roughness(#[from] FlowFactorError),
     /// The homogenised waviness film model could not be built.
-    #[error("invalid input `skirt.waviness`")]
+    #[error("invalid input `skirt.waviness_um`, `skirt.waviness_profile`")]
     WavyFilm(#[from] WavinessError),
     /// The waviness's contact geometry or the wavy contact law could not be built.
     #[error("invalid input `{key}`")]

@@ -6,23 +6,21 @@
 //! they are the costly part of setting a run up: on the shipped case (a
 //! rough, sawtooth-wavy skirt) the film model's 8 192-point table takes
 //! 0.07 s and the rough crests' contact 0.29 s, against 4 to 5 s a cycle
-//! (measured on the 2-core machine beside another run). The film table was
-//! built once per skirt side, and both again for every run of a sweep.
+//! (measured on the 2-core machine beside another run).
 //!
-//! Now a run asks its engine's [`SurfaceCache`] for them when it starts
+//! A run asks its engine's [`SurfaceCache`] for them when it starts
 //! ([`SurfaceCache::tables`]): both sides and the finer-grid retry share
 //! one set, and so do all the runs of a process with the same texture and
 //! asperity law (a sweep's runs are threads of one process; the cli keeps
 //! one cache for it). They are built when a run starts, not when its
 //! engine is built, so that a sweep's check of every run's case before the
 //! first starts neither builds them one after the other nor holds them;
-//! [`check_texture`] finds at that check what would make them fail to
-//! build from the inputs alone.
+//! [`check_texture`] finds at that check what the inputs alone tell would
+//! make them fail.
 
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
 
-use pfric_contact::wavy::ElasticWave;
-use pfric_contact::{GreenwoodTripp, WaveShape, WavyContact};
+use pfric_contact::{ContactError, GreenwoodTripp, WaveShape, WavyContact};
 use pfric_reynolds::film_model::Tabulated;
 use pfric_reynolds::flow_factors::PatirCheng;
 use pfric_reynolds::waviness::{WaveProfile, WavyFilmModel};
@@ -84,10 +82,6 @@ impl Parts {
                 };
                 let w = pfric_contact::Waviness::new(shape, amplitude, wavelength)
                     .map_err(|source| DynamicsError::ContactSetup { key: "skirt.waviness", source })?;
-                // The crests' elastic wave: what the contact's table starts
-                // from, and where it checks the wave against the materials.
-                ElasticWave::new(w, c.e_star())
-                    .map_err(|source| DynamicsError::ContactSetup { key: "skirt.waviness", source })?;
                 Some((w, *c))
             }
             _ => None,
@@ -104,11 +98,11 @@ pub(crate) fn check_texture(texture: &Texture, asperities: Option<&GreenwoodTrip
 }
 
 impl SurfaceTables {
-    /// The film model of `texture` (a wavy film tabulated against the gap)
-    /// and, with an asperity law and a wavy skirt, the rough crests'
-    /// contact.
-    fn of(texture: &Texture, asperities: Option<&GreenwoodTripp>) -> Result<Self, DynamicsError> {
-        let parts = Parts::of(texture, asperities)?;
+    /// The film model of `parts` (a wavy film tabulated against the gap,
+    /// centred on the crests of `texture`) and, with crests in contact,
+    /// their rough contact: the part that can still fail (the contact's
+    /// table is solved for, [`WavyContact::rough`]).
+    fn build(parts: Parts, texture: &Texture) -> Result<Self, ContactError> {
         let film: Arc<dyn FilmModel> = if parts.tabulate {
             // Wavy films cost microseconds a call; tabulate them once
             // (within 0.2 % of the model, crates/reynolds/tests/tabulated.rs),
@@ -119,9 +113,7 @@ impl SurfaceTables {
             Arc::from(parts.film)
         };
         let wavy = match parts.crests {
-            Some((w, c)) => Some(Arc::new(
-                WavyContact::rough(w, c).map_err(|source| DynamicsError::ContactSetup { key: "contact", source })?,
-            )),
+            Some((w, c)) => Some(Arc::new(WavyContact::rough(w, c)?)),
             None => None,
         };
         Ok(Self { film, wavy })
@@ -135,24 +127,29 @@ struct SurfaceKey {
     asperities: Option<GreenwoodTripp>,
 }
 
+/// One key's tables: built once by the first run that asks, the others
+/// waiting for it; a failure is kept too, so that the runs of a texture
+/// whose contact table cannot be solved do not each try again.
+type Slot = Arc<OnceLock<Result<Arc<SurfaceTables>, ContactError>>>;
+
 /// Surface tables shared between runs: a run whose engine shares this
 /// cache ([`Engine::with_cache`](crate::case::Engine::with_cache)) takes
 /// the tables of an earlier run with the same texture and asperity law
 /// instead of building its own. Thread-safe: the runs of a sweep start on
-/// several threads at once. Keeps the [`MAX_CACHED_SURFACES`] sets used
-/// last.
+/// several threads at once, and one builds while the others with the same
+/// key wait. Keeps the [`MAX_CACHED_SURFACES`] sets used last.
 ///
 /// The key is the inputs' exact values and the tables are a deterministic
 /// function of them, so sharing never changes a result.
 #[derive(Default)]
 pub struct SurfaceCache {
     /// Most recently used last.
-    entries: Mutex<Vec<(SurfaceKey, Arc<SurfaceTables>)>>,
+    entries: Mutex<Vec<(SurfaceKey, Slot)>>,
 }
 
 impl std::fmt::Debug for SurfaceCache {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("SurfaceCache").field("sets", &self.len()).finish()
+        f.debug_struct("SurfaceCache").finish_non_exhaustive()
     }
 }
 
@@ -165,43 +162,47 @@ impl SurfaceCache {
     /// The entries, most recently used last. Nothing panics while they are
     /// held (the tables are built outside the lock), so a poisoned lock
     /// still holds a consistent list.
-    fn entries(&self) -> MutexGuard<'_, Vec<(SurfaceKey, Arc<SurfaceTables>)>> {
+    fn entries(&self) -> MutexGuard<'_, Vec<(SurfaceKey, Slot)>> {
         self.entries.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
     }
 
     /// The tables of `texture` with the asperity law `asperities`: the
-    /// cached set, or one built now and cached.
+    /// cached set, or one built now (or being built by another run, waited
+    /// for) and cached.
     pub(crate) fn tables(
         &self,
         texture: &Texture,
         asperities: Option<&GreenwoodTripp>,
     ) -> Result<Arc<SurfaceTables>, DynamicsError> {
+        let parts = Parts::of(texture, asperities)?;
         let key = SurfaceKey { texture: *texture, asperities: asperities.copied() };
-        if let Some(found) = Self::take(&mut self.entries(), &key) {
-            return Ok(found);
-        }
-        // Built outside the lock, so that other runs are not held up; two
-        // threads asking at once may both build (the same bits), and the
-        // cache keeps the first.
-        let built = Arc::new(SurfaceTables::of(texture, asperities)?);
-        let mut entries = self.entries();
-        if let Some(found) = Self::take(&mut entries, &key) {
-            return Ok(found);
-        }
-        if entries.len() >= MAX_CACHED_SURFACES {
-            entries.remove(0);
-        }
-        entries.push((key, built.clone()));
-        Ok(built)
-    }
-
-    /// The cached tables of `key`, moved to the most recently used end.
-    fn take(entries: &mut Vec<(SurfaceKey, Arc<SurfaceTables>)>, key: &SurfaceKey) -> Option<Arc<SurfaceTables>> {
-        let i = entries.iter().position(|(k, _)| k == key)?;
-        let entry = entries.remove(i);
-        let found = entry.1.clone();
-        entries.push(entry);
-        Some(found)
+        let slot = {
+            let mut entries = self.entries();
+            match entries.iter().position(|(k, _)| *k == key) {
+                Some(i) => {
+                    // Moved to the most recently used end.
+                    let entry = entries.remove(i);
+                    let slot = entry.1.clone();
+                    entries.push(entry);
+                    slot
+                }
+                None => {
+                    if entries.len() >= MAX_CACHED_SURFACES {
+                        entries.remove(0);
+                    }
+                    let slot = Slot::default();
+                    entries.push((key, slot.clone()));
+                    slot
+                }
+            }
+        };
+        // Built outside the lock: runs of other textures are not held up.
+        slot.get_or_init(|| SurfaceTables::build(parts, texture).map(Arc::new)).clone().map_err(|source| {
+            DynamicsError::ContactSetup {
+                key: "skirt.waviness_um, skirt.waviness_wavelength_mm, skirt.roughness_um and contact",
+                source,
+            }
+        })
     }
 
     /// Number of sets of tables held.
@@ -219,34 +220,24 @@ impl SurfaceCache {
 mod tests {
     use super::*;
     use crate::case::Engine;
+    use crate::cycle::{run, CycleOptions, Silent};
     use crate::reference::waukesha_like;
 
     fn wavy(amplitude: f64) -> Option<MachiningWaviness> {
         Some(MachiningWaviness { profile: WaveProfile::Sawtooth, amplitude, wavelength: 0.25e-3 })
     }
 
-    /// The film model and the crests' contact pressure of two sets of
-    /// tables are the same to the bit at gaps across the film table and
-    /// into the crests' contact.
-    fn same_bits(a: &SurfaceTables, b: &SurfaceTables) {
-        let mut touching = 0;
-        for h in [0.5e-6, 2e-6, 9.7e-6, 10e-6, 10.3e-6, 25e-6, 1e-4] {
-            assert_eq!(a.film.local(h).to_array(), b.film.local(h).to_array(), "gap {h:e}");
-            let pressure = |w: &WavyContact| w.evaluate(h).ok().map(|s| s.pressure.to_bits());
-            let (wa, wb) = (a.wavy.as_deref().unwrap(), b.wavy.as_deref().unwrap());
-            assert_eq!(pressure(wa), pressure(wb), "gap {h:e}");
-            touching += usize::from(wa.evaluate(h).is_ok_and(|s| s.pressure > 0.0));
-        }
-        assert!(touching > 0, "no gap compared is in the crests' contact");
+    fn bits(v: [f64; pfric_reynolds::film_model::LOCAL_FILM_FIELDS]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
     }
 
     /// Runs of engines built with one cache share one set of tables where
     /// the texture and the asperity law are the same, whatever else differs
     /// (clearance, the boundary friction the tables do not see), and the
-    /// finer-grid retry shares its engine's; a different roughness or
-    /// waviness builds its own. A shared set is what the other engine would
-    /// have built for itself, to the bit (so sharing cannot change its
-    /// result). Building an engine builds no tables: its runs do.
+    /// finer-grid retry shares its engine's. Any input of the tables that
+    /// differs (roughness, waviness amplitude, wavelength, profile, the
+    /// liner's modulus in the asperity law) builds its own set. Building an
+    /// engine builds no tables: its runs do.
     #[test]
     fn engines_with_one_texture_share_one_set_of_tables() {
         let cache = Arc::new(SurfaceCache::new());
@@ -257,24 +248,71 @@ mod tests {
         let mut other = case.clone();
         other.skirt.clearance *= 1.5;
         other.contact.as_mut().unwrap().boundary_friction = 0.05;
-        let second = Engine::with_cache(other.clone(), &cache).unwrap();
+        let second = Engine::with_cache(other, &cache).unwrap();
         let shared = first.surfaces().unwrap();
         assert!(Arc::ptr_eq(&shared, &second.surfaces().unwrap()));
         assert!(Arc::ptr_eq(&shared, &first.refined().unwrap().surfaces().unwrap()));
         assert_eq!(cache.len(), 1);
-        same_bits(&shared, &Engine::new(other).unwrap().surfaces().unwrap());
 
-        let mut rougher = case.clone();
-        rougher.texture.roughness *= 2.0;
-        let third = Engine::with_cache(rougher, &cache).unwrap().surfaces().unwrap();
-        assert!(!Arc::ptr_eq(&shared, &third));
-        let mut deeper = case.clone();
-        deeper.texture.waviness = wavy(12e-6);
-        let fourth = Engine::with_cache(deeper, &cache).unwrap().surfaces().unwrap();
-        assert!(!Arc::ptr_eq(&shared, &fourth));
-        assert_eq!(cache.len(), 3);
+        let mut variants = Vec::new();
+        let mut c = case.clone();
+        c.texture.roughness *= 2.0;
+        variants.push(c);
+        let mut c = case.clone();
+        c.texture.waviness = wavy(12e-6);
+        variants.push(c);
+        let mut c = case.clone();
+        c.texture.waviness.as_mut().unwrap().wavelength = 0.3e-3;
+        variants.push(c);
+        let mut c = case.clone();
+        c.texture.waviness.as_mut().unwrap().profile = WaveProfile::Sinusoid;
+        variants.push(c);
+        let mut c = case.clone();
+        c.contact.as_mut().unwrap().liner.youngs_modulus = 200e9;
+        variants.push(c);
+        let mut sets = vec![shared.clone()];
+        for v in variants {
+            let tables = Engine::with_cache(v, &cache).unwrap().surfaces().unwrap();
+            assert!(sets.iter().all(|s| !Arc::ptr_eq(s, &tables)));
+            sets.push(tables);
+        }
+        assert_eq!(cache.len(), 6);
         // The rougher skirt's film differs: the key is not too coarse.
-        assert_ne!(shared.film.local(11e-6).to_array(), third.film.local(11e-6).to_array());
+        assert_ne!(bits(shared.film.local(11e-6).to_array()), bits(sets[1].film.local(11e-6).to_array()));
+    }
+
+    /// A run whose tables another engine's run built (a run of the same
+    /// texture at another clearance, through the cache) gives the result of
+    /// the same run with tables of its own, to the bit: every output row's
+    /// eccentricities and film figures and the cycle's friction works. One
+    /// cycle of the reference engine (rigid, 14 x 7) with a wavy, rough
+    /// skirt.
+    #[test]
+    fn a_run_on_shared_tables_is_the_run_on_its_own() {
+        let mut case = waukesha_like();
+        case.texture.waviness = wavy(10e-6);
+        let options = CycleOptions { max_cycles: 1, ..Default::default() };
+        let cache = Arc::new(SurfaceCache::new());
+        let mut other = case.clone();
+        other.skirt.clearance *= 1.5;
+        run(&Engine::with_cache(other, &cache).unwrap(), &options, &mut Silent).unwrap();
+        assert_eq!(cache.len(), 1);
+        let shared = run(&Engine::with_cache(case.clone(), &cache).unwrap(), &options, &mut Silent).unwrap();
+        assert_eq!(cache.len(), 1, "the second run took the first one's tables");
+        let own = run(&Engine::new(case).unwrap(), &options, &mut Silent).unwrap();
+        assert_eq!(shared.rows.len(), own.rows.len());
+        for (a, b) in shared.rows.iter().zip(&own.rows) {
+            assert_eq!(a.e_t.to_bits(), b.e_t.to_bits(), "{} deg", a.ca_deg);
+            assert_eq!(a.e_b.to_bits(), b.e_b.to_bits(), "{} deg", a.ca_deg);
+            for (sa, sb) in a.sides.iter().zip(&b.sides) {
+                assert_eq!(format!("{sa:?}"), format!("{sb:?}"), "{} deg", a.ca_deg);
+            }
+        }
+        let works = |r: &crate::cycle::CycleResult| {
+            let s = &r.summary;
+            [s.friction_work, s.friction_work_hydro, s.friction_work_contact].map(f64::to_bits)
+        };
+        assert_eq!(works(&shared), works(&own));
     }
 
     /// The cache keeps the sets used last, at most

@@ -680,7 +680,6 @@ pub fn build(v: &Values) -> Result<CycleCase> {
         DynamicsError::ContactSetup { key: "skirt.waviness", source } => {
             texture_error(v, &["skirt.waviness_um", "skirt.waviness_wavelength_mm", "skirt.waviness_profile"], &source)
         }
-        DynamicsError::ContactSetup { source, .. } => err("contact", &source),
         e => anyhow::Error::new(e).context(file.to_string()),
     })?;
     Ok(CycleCase { engine, options, name })
