@@ -246,6 +246,35 @@ fn a_texture_that_cannot_be_tabulated_is_refused_with_its_keys() {
     assert!(!sweep_out.join("sweep.csv").exists(), "no run may start: {e}");
 }
 
+/// The elastic squeeze of the compliant shipped skirt with a quasi-steady
+/// film or the fixed-point coupling is refused when the case is read, as
+/// every setting is, naming the `--set` that ruled it out, and no output
+/// folder is made (both used to start the run and leave a summary.json of
+/// a failed cycle).
+#[test]
+fn settings_the_elastic_squeeze_rules_out_are_refused_before_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    for (set, says) in [
+        ("film.storage=quasi-steady", "true with film.storage = \"quasi-steady\""),
+        ("compliance.coupling=fixed-point", "true with compliance.coupling = \"fixed-point\""),
+    ] {
+        let out = dir.path().join(set.replace(['=', '.'], "-"));
+        let o = pfric()
+            .arg("cycle")
+            .arg(case())
+            .arg("--out")
+            .arg(&out)
+            .args(["--quiet", "--formats", "", "--set", set])
+            .output()
+            .unwrap();
+        let e = refused(&o, &out);
+        assert!(
+            e.contains(&format!("--set {set}")) && e.contains("`compliance.elastic_squeeze`") && e.contains(says),
+            "{e}"
+        );
+    }
+}
+
 fn film_file(dir: &Path, gap: &str) -> PathBuf {
     let p = dir.join("film.toml");
     std::fs::write(

@@ -352,7 +352,37 @@ impl Engine {
             None => None,
         };
         check_texture(&case.texture, asperities.as_ref())?;
-        Ok(Self { case, meshes, compliance, asperities, surfaces: cache.clone() })
+        case.inertia.validate()?;
+        let engine = Self { case, meshes, compliance, asperities, surfaces: cache.clone() };
+        engine.check_elastic_squeeze()?;
+        Ok(engine)
+    }
+
+    /// The settings the elastic squeeze cannot run with on a compliant
+    /// skirt: a quasi-steady film (the deformation's rate is measured over
+    /// the transient film's steps) and the fixed-point coupling (which
+    /// diverges once the film resists the deformation's rate).
+    fn check_elastic_squeeze(&self) -> Result<(), DynamicsError> {
+        let case = &self.case;
+        let compliant = self.compliance.iter().any(Option::is_some);
+        if case.elastic_squeeze && compliant && case.film.storage != FilmStorage::Transient {
+            return Err(DynamicsError::invalid(
+                "compliance.elastic_squeeze",
+                "true with film.storage = \"quasi-steady\": the elastic deformation's rate is measured over the \
+                 transient film's steps; set film.storage = \"transient\" (with compliance.coupling = \"newton\"), \
+                 or compliance.elastic_squeeze = false",
+            ));
+        }
+        if case.elastic_squeeze && compliant && matches!(case.coupling, Coupling::FixedPoint { .. }) {
+            return Err(DynamicsError::invalid(
+                "compliance.elastic_squeeze",
+                "true with compliance.coupling = \"fixed-point\": the relaxed iteration on dh = C p diverges once \
+                 the film resists the deformation's rate (its gain is the squeeze time constant over the step); \
+                 use compliance.coupling = \"newton\", or compliance.elastic_squeeze = false for the legacy, \
+                 quasi-static deformation",
+            ));
+        }
+        Ok(())
     }
 
     /// The case as given.

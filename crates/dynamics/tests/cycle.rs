@@ -324,12 +324,11 @@ fn rows_carry_the_dh_over_h_of_their_steps() {
 
 /// The fixed-point coupling cannot carry the elastic squeeze (its gain is
 /// the squeeze film's time constant over the step, far above one): asked
-/// to, the run stops at once with the key to change, instead of crawling.
+/// to, the engine is refused when it is built, with the key to change,
+/// before any run starts, instead of crawling.
 #[test]
 fn fixed_point_with_elastic_squeeze_is_refused() {
-    let case = squeezing(FIXED_POINT);
-    let options = CycleOptions { max_cycles: 1, ..Default::default() };
-    match run(&case, &options, &mut Silent) {
+    match Engine::new(squeezing(FIXED_POINT)) {
         Err(e) => {
             let text = e.to_string();
             assert!(text.contains("compliance.elastic_squeeze") && text.contains("newton"), "{text}");

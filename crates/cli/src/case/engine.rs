@@ -673,6 +673,14 @@ pub fn build(v: &Values) -> Result<CycleCase> {
         },
         DynamicsError::Compliance { side: None, source } => err("compliance", &source),
         DynamicsError::ContactLaw(source) => err("contact", &source),
+        // A setting the others rule out: blamed on every key it names.
+        DynamicsError::InvalidInput { key, reason } => {
+            let mut sources = vec![v.source_of(key)];
+            sources.extend(KEYS.iter().filter(|k| reason.contains(k.path)).map(|k| v.source_of(k.path)));
+            sources.sort();
+            sources.dedup();
+            anyhow::anyhow!("{}: `{key}`: {reason}", sources.join(", "))
+        }
         // The surface texture's film model and crests (checked here, built
         // when the run starts): named by the keys that set them.
         DynamicsError::Roughness(source) => texture_error(v, &["skirt.roughness_um", "skirt.peklenik"], &source),

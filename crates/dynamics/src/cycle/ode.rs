@@ -128,25 +128,6 @@ pub(crate) const BOUNDARY_PRESSURE: f64 = 0.0;
 impl<'a> SkirtOde<'a> {
     pub(crate) fn new(engine: &'a Engine, max_dh_over_h: f64, atol_eccentricity: f64) -> Result<Self, DynamicsError> {
         let case = engine.case();
-        case.inertia.validate()?;
-        let compliant = engine.compliance().iter().any(Option::is_some);
-        if case.elastic_squeeze && compliant && case.film.storage != FilmStorage::Transient {
-            return Err(DynamicsError::invalid(
-                "compliance.elastic_squeeze",
-                "true with film.storage = \"quasi-steady\": the elastic deformation's rate is measured over the \
-                 transient film's steps; set film.storage = \"transient\" (with compliance.coupling = \"newton\"), \
-                 or compliance.elastic_squeeze = false",
-            ));
-        }
-        if case.elastic_squeeze && compliant && matches!(case.coupling, Coupling::FixedPoint { .. }) {
-            return Err(DynamicsError::invalid(
-                "compliance.elastic_squeeze",
-                "true with compliance.coupling = \"fixed-point\": the relaxed iteration on dh = C p diverges once \
-                 the film resists the deformation's rate (its gain is the squeeze time constant over the step); \
-                 use compliance.coupling = \"newton\", or compliance.elastic_squeeze = false for the legacy, \
-                 quasi-static deformation",
-            ));
-        }
         let surfaces = engine.surfaces()?;
         let make = |mesh: &SideMesh, compliance: Option<ComplianceMatrix>| -> Result<SideState, DynamicsError> {
             let f = &case.film;
