@@ -236,8 +236,11 @@ pub const MAX_STEPS_PER_DEGREE: usize = 2000;
 /// of its first cycle), which ran at stop 23. With the limit raised it
 /// does not settle: 48 impacts in its fourth cycle, the cycles differing
 /// by 330-380 um, 91 % of its friction work contact, its thrust film's
-/// energy balance 3.9e-2 off (docs/performance.md, stop 27). A count, not
-/// a time, so the outcome never depends on the machine's load.
+/// energy balance 3.9e-2 off (docs/performance.md, stop 27). Nor does
+/// design 31 (2.9 um oil film): 89 impacts in its fourth cycle, the cycles
+/// differing by 215-239 um, 97 % of its friction work contact (stop 28).
+/// A count, not a time, so the outcome never depends on the machine's
+/// load.
 pub const MAX_IMPACTS_PER_CYCLE: usize = 48;
 
 /// Failed right-hand sides allowed in one cycle before the run stops as
