@@ -338,7 +338,8 @@ fn a_coupling_failure_is_retried_on_a_finer_grid_and_recorded() {
 /// interference of 200 um, and the default thermal growth (about 200 um at a
 /// 200 C skirt, more than the 50 um cold clearance) both do; so does a
 /// compliant skirt at 50 um interference, whose coupled answer is still too
-/// deep. The generic step-size advice is not given: it would not help.
+/// deep. The generic step-size advice is not given: it would not help. No
+/// row was computed, so there is no cycle.csv and the message says so.
 #[test]
 fn an_interference_beyond_the_contact_law_stops_at_once_and_says_why() {
     for (name, sets) in [
@@ -352,6 +353,7 @@ fn an_interference_beyond_the_contact_law_stops_at_once_and_says_why() {
         assert!(err.contains("raise skirt.clearance_um") && err.contains("thermal.skirt_top_c"), "{name}: {err}");
         assert!(err.contains("deepest tabulated state"), "{name}: {err}");
         assert!(!err.contains("solver.max_step_deg"), "{name}: {err}");
+        assert!(err.contains("no row was computed") && !dir.path().join("cycle.csv").exists(), "{name}: {err}");
         assert_eq!(s["status"], "failed", "{name}");
     }
 }

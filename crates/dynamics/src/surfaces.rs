@@ -37,8 +37,8 @@ const TABLE_H_MAX: f64 = 5e-3;
 const TABLE_POINTS: usize = 8192;
 
 /// Most sets of tables a [`SurfaceCache`] keeps: the runs of a sweep in
-/// progress at once (one per core) and a few textures more; each set is
-/// about 2 MB.
+/// progress at once (one per core) and a few textures more; a wavy set's
+/// film table alone is 2 MB (8 191 intervals of 240 bytes).
 pub const MAX_CACHED_SURFACES: usize = 8;
 
 /// What a texture gives the film and the contact, built once.
@@ -52,7 +52,7 @@ pub(crate) struct SurfaceTables {
 
 /// The film model of `texture` before any tabulation, and the crests' wave
 /// of a wavy skirt in contact: what [`check_texture`] validates and
-/// [`SurfaceTables::of`] builds from.
+/// [`SurfaceTables::build`] builds from.
 struct Parts {
     film: Box<dyn FilmModel>,
     tabulate: bool,

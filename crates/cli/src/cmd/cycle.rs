@@ -249,9 +249,14 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
                 None => String::new(),
             };
             let advice = e.advice().map(|a| format!("; {a}")).unwrap_or_default();
+            // No row at all (the run stopped at its start: its setup, or its
+            // first evaluation at 0 deg), and so no cycle.csv: say so.
+            let what = match e.partial_rows() {
+                Some((_, rows)) if !rows.is_empty() => "cycle.csv keeps the rows computed so far",
+                _ => "no row was computed",
+            };
             return Err(anyhow::Error::new(e).context(format!(
-                "{}: the cycle failed{retry} (summary.json in {} records it, cycle.csv keeps the rows computed so \
-                 far){advice}",
+                "{}: the cycle failed{retry} (summary.json in {} records it, {what}){advice}",
                 values.file.display(),
                 dir.display()
             )));
