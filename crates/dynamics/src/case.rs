@@ -294,6 +294,7 @@ impl Engine {
     /// where a run of an engine with the same texture and asperity law built
     /// them before (a sweep's runs), and leaving theirs there otherwise.
     pub fn with_cache(case: EngineCase, cache: &Arc<SurfaceCache>) -> Result<Self, DynamicsError> {
+        Self::check_elastic_squeeze(&case)?;
         let f = &case.film;
         let meshes = [
             case.skirt.mesh(Side::Thrust, f.axial_nodes, f.circumferential_nodes)?,
@@ -353,18 +354,16 @@ impl Engine {
         };
         check_texture(&case.texture, asperities.as_ref())?;
         case.inertia.validate()?;
-        let engine = Self { case, meshes, compliance, asperities, surfaces: cache.clone() };
-        engine.check_elastic_squeeze()?;
-        Ok(engine)
+        Ok(Self { case, meshes, compliance, asperities, surfaces: cache.clone() })
     }
 
     /// The settings the elastic squeeze cannot run with on a compliant
     /// skirt: a quasi-steady film (the deformation's rate is measured over
     /// the transient film's steps) and the fixed-point coupling (which
-    /// diverges once the film resists the deformation's rate).
-    fn check_elastic_squeeze(&self) -> Result<(), DynamicsError> {
-        let case = &self.case;
-        let compliant = self.compliance.iter().any(Option::is_some);
+    /// diverges once the film resists the deformation's rate). Checked
+    /// before the compliance is built (an FE compliance can take seconds).
+    fn check_elastic_squeeze(case: &EngineCase) -> Result<(), DynamicsError> {
+        let compliant = !matches!(case.compliance, ComplianceSource::Rigid);
         if case.elastic_squeeze && compliant && case.film.storage != FilmStorage::Transient {
             return Err(DynamicsError::invalid(
                 "compliance.elastic_squeeze",

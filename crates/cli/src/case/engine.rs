@@ -344,14 +344,34 @@ pub struct CycleCase {
     pub name: String,
 }
 
-/// An error of the keys `keys` together: who set them (the case file or
-/// `--set`, each once), the keys, and the cause.
-fn texture_error(v: &Values, keys: &[&str], cause: &dyn std::error::Error) -> anyhow::Error {
-    let mut sources: Vec<String> = keys.iter().map(|k| v.source_of(k)).collect();
+/// Who set `keys` (the case file or `--set`), each once.
+fn sources_of<'a>(v: &Values, keys: impl IntoIterator<Item = &'a str>) -> String {
+    let mut sources: Vec<String> = keys.into_iter().map(|k| v.source_of(k)).collect();
     sources.sort();
     sources.dedup();
-    let keys: Vec<String> = keys.iter().map(|k| format!("`{k}`")).collect();
-    anyhow::anyhow!("{}: {}: {}", sources.join(", "), keys.join(", "), crate::cmd::cycle::error_chain(cause))
+    sources.join(", ")
+}
+
+/// Whether `text` names the case key `path` (as a whole name, not as the
+/// start of a longer one: `skirt.profile` is not named by
+/// `skirt.profile_exponent`).
+fn names_key(text: &str, path: &str) -> bool {
+    text.match_indices(path).any(|(i, _)| {
+        let after = text[i + path.len()..].chars().next();
+        !after.is_some_and(|c| c.is_alphanumeric() || c == '_')
+    })
+}
+
+/// An error of the keys `keys` together: who set them, the keys, and the
+/// cause.
+fn texture_error(v: &Values, keys: &[&str], cause: &dyn std::error::Error) -> anyhow::Error {
+    let names: Vec<String> = keys.iter().map(|k| format!("`{k}`")).collect();
+    anyhow::anyhow!(
+        "{}: {}: {}",
+        sources_of(v, keys.iter().copied()),
+        names.join(", "),
+        crate::cmd::cycle::error_chain(cause)
+    )
 }
 
 /// The surface tables of every engine this process builds
@@ -675,11 +695,8 @@ pub fn build(v: &Values) -> Result<CycleCase> {
         DynamicsError::ContactLaw(source) => err("contact", &source),
         // A setting the others rule out: blamed on every key it names.
         DynamicsError::InvalidInput { key, reason } => {
-            let mut sources = vec![v.source_of(key)];
-            sources.extend(KEYS.iter().filter(|k| reason.contains(k.path)).map(|k| v.source_of(k.path)));
-            sources.sort();
-            sources.dedup();
-            anyhow::anyhow!("{}: `{key}`: {reason}", sources.join(", "))
+            let named = KEYS.iter().map(|k| k.path).filter(|p| names_key(&reason, p));
+            anyhow::anyhow!("{}: `{key}`: {reason}", sources_of(v, std::iter::once(key).chain(named)))
         }
         // The surface texture's film model and crests (checked here, built
         // when the run starts): named by the keys that set them.
@@ -714,6 +731,19 @@ pub fn reference() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// An input error blames a key it names whole, not one its name
+    /// starts (the key registry has `skirt.profile` and
+    /// `skirt.profile_exponent`), wherever it stands in the text.
+    #[test]
+    fn an_error_names_a_key_only_as_a_whole_name() {
+        assert!(names_key("set skirt.profile = \"power\"", "skirt.profile"));
+        assert!(names_key("with film.storage", "film.storage"));
+        assert!(names_key("film.storage: no", "film.storage"));
+        assert!(!names_key("skirt.profile_exponent = 2", "skirt.profile"));
+        assert!(names_key("skirt.profile_exponent and skirt.profile", "skirt.profile"));
+        assert!(!names_key("nothing here", "skirt.profile"));
+    }
 
     fn shipped_case() -> std::path::PathBuf {
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases/waukesha-f18gl.toml")

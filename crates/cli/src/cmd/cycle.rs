@@ -216,8 +216,9 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
             failed.insert("status".into(), "failed".into());
             // The whole chain, down to the film or coupling that failed.
             failed.insert("error".into(), error_chain(&e).into());
+            let kept_rows = e.partial_rows().is_some_and(|(_, rows)| !rows.is_empty());
             if let Some((cycle, partial_rows)) = e.partial_rows() {
-                if !partial_rows.is_empty() {
+                if kept_rows {
                     let partial =
                         pfric_dynamics::cycle::CycleResult { rows: partial_rows.to_vec(), ..Default::default() };
                     write_cycle_csv(&stage.join("cycle.csv"), &partial).with_context(unwritten)?;
@@ -251,10 +252,7 @@ pub fn run_cycle(args: &CycleArgs, out: &mut dyn Write) -> Result<()> {
             let advice = e.advice().map(|a| format!("; {a}")).unwrap_or_default();
             // No row at all (the run stopped at its start: its setup, or its
             // first evaluation at 0 deg), and so no cycle.csv: say so.
-            let what = match e.partial_rows() {
-                Some((_, rows)) if !rows.is_empty() => "cycle.csv keeps the rows computed so far",
-                _ => "no row was computed",
-            };
+            let what = if kept_rows { "cycle.csv keeps the rows computed so far" } else { "no row was computed" };
             return Err(anyhow::Error::new(e).context(format!(
                 "{}: the cycle failed{retry} (summary.json in {} records it, {what}){advice}",
                 values.file.display(),
